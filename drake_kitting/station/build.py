@@ -1,0 +1,302 @@
+"""Build the kitting station — the raw data layer — from a scenario, as one Drake ``Diagram``.
+
+In the manner of Drake's ``examples/hardware_sim`` and the manipulation course's ``station.py``:
+one function turns typed scenario data into a diagram with named, documented ports.
+
+Raw-layer ports of the station (what a real cell offers its controller):
+
+=============================  =====  ==========================================================
+output                         size   meaning
+=============================  =====  ==========================================================
+``arm_position``               6      arm joint encoders [rad] (shoulder_pan … wrist_3)
+``arm_velocity``               6      arm joint speeds [rad/s]
+``finger_position``            6      finger encoders [rad], per finger (spread, flex)
+``finger_velocity``            6      finger joint speeds [rad/s]
+``pad_readings``               18     per cup (push-in m, tilt_x rad, tilt_y rad), sensor-imperfect
+``suction_pressure``           6      measured vacuum per cup [kPa]
+``camera_image``               image  palm camera RGBA, taken at the frame rate while enabled
+``camera_frame_count``         1      frames taken so far (each one a render)
+``ground_truth_body_poses``    list   **scoring only**: true poses of every body
+``ground_truth_suction_seal``  6      **scoring only**: each cup's seal factor
+``query_object``               —      SceneGraph queries (visualisation, tests)
+=============================  =====  ==========================================================
+
+=============================  =====  ==========================================================
+input                          size   meaning
+=============================  =====  ==========================================================
+``arm_joint_rate_command``     6      commanded arm joint rates [rad/s]
+``finger_position_command``    6      commanded finger joint targets [rad]
+``suction_command``            6      valve per cup (> 0.5 = on), cups in ``cup_names()`` order
+``camera_enable``              1      > 0.5: take frames (render) at the camera rate
+=============================  =====  ==========================================================
+
+``fix_default_inputs`` fixes unconnected inputs so that the arm holds still, the fingers hold their
+initial targets, the valves are shut and the camera is off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
+
+from drake_kitting.config.part import PartSpec, load_part, part_sdf
+from drake_kitting.paths import register_package
+from drake_kitting.station import hand_geometry as hg
+from drake_kitting.station.arm_driver import ArmDriver
+from drake_kitting.station.camera import CameraShutter, add_palm_camera
+from drake_kitting.station.hand_driver import HandDriver
+from drake_kitting.station.indexing import instance_actuator_indices, instance_position_indices
+from drake_kitting.station.pad_sensor import PadSensors
+from drake_kitting.station.scenario import Scenario, pose6
+from drake_kitting.station.suction import SuctionCups
+
+ARM_JOINTS = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+]
+
+ARM_URL = "package://drake_kitting/ur5e/ur5e.sdf"
+HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"
+CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
+FIXTURE_URL = "package://drake_kitting/scene/place_fixture.sdf"
+
+
+@dataclass
+class Station:
+    """The built station diagram and handles to what is inside it."""
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: object
+    scenario: Scenario
+    parts: list[PartSpec]
+    part_bodies: list
+    arm_driver: ArmDriver
+    hand_driver: HandDriver
+    meshcat: Meshcat | None = None
+
+    def part_pose(self, context, k: int = 0) -> RigidTransform:
+        """Ground truth for scoring: the true pose of part k in world."""
+        plant_context = self.plant.GetMyContextFromRoot(context)
+        return self.plant.EvalBodyPoseInWorld(plant_context, self.part_bodies[k])
+
+    def set_arm_position(self, context, q) -> None:
+        """Put the arm at rest at ``q`` (plant state and driver target together)."""
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        arm = self.plant.GetModelInstanceByName("ur5e")
+        self.plant.SetPositions(plant_context, arm, q)
+        self.plant.SetVelocities(plant_context, arm, np.zeros(6))
+        self.arm_driver.set_position(self.arm_driver.GetMyMutableContextFromRoot(context), q)
+
+    def set_finger_position(self, context, q) -> None:
+        """Put the fingers at rest at ``q`` (per finger spread, flex) with undeflected pads."""
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        hand = self.plant.GetModelInstanceByName("hand")
+        x = self.plant.GetPositions(plant_context, hand)
+        x[instance_position_indices(self.plant, hand, hg.finger_joint_names())] = q
+        self.plant.SetPositions(plant_context, hand, x)
+        self.plant.SetVelocities(plant_context, hand, np.zeros(self.plant.num_velocities(hand)))
+        self.hand_driver.set_position(self.hand_driver.GetMyMutableContextFromRoot(context), q)
+
+
+def _add_parts(plant: MultibodyPlant, parser: Parser, scenario: Scenario):
+    specs, bodies = [], []
+    for placement in scenario.parts:
+        spec = load_part(placement.part)
+        sdf = part_sdf(spec)
+        if len(scenario.parts) > 1:
+            parser.SetAutoRenaming(True)
+        (instance,) = parser.AddModelsFromString(sdf, "sdf")
+        body = plant.GetBodyByName(spec.name, instance)
+        specs.append(spec)
+        bodies.append(body)
+    return specs, bodies
+
+
+def make_station(
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    camera: bool = True,
+) -> Station:
+    """Build the station diagram for ``scenario``; see the module docstring for its ports.
+
+    ``meshcat``: visualise in this Meshcat (None: no visualisation). ``camera``: add the palm
+    RgbdSensor and its renderer (tests of pure mechanics may leave it out).
+    """
+    builder = DiagramBuilder()
+    config = MultibodyPlantConfig(
+        time_step=scenario.time_step,
+        discrete_contact_approximation=scenario.discrete_contact_approximation,
+        contact_model="hydroelastic_with_fallback",
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    plant.set_name("plant")
+    parser = Parser(plant)
+    register_package(parser)
+    (arm,) = parser.AddModels(url=ARM_URL)
+    (hand,) = parser.AddModels(url=HAND_URL)
+    (conveyor,) = parser.AddModels(url=CONVEYOR_URL)
+    (fixture,) = parser.AddModels(url=FIXTURE_URL)
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", arm))
+    plant.WeldFrames(plant.GetFrameByName("tool0", arm), plant.GetFrameByName("palm_mount", hand))
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("conveyor", conveyor),
+        pose6(scenario.pick_surface_pose),
+    )
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("fixture", fixture),
+        pose6(scenario.fixture_pose),
+    )
+    specs, bodies = _add_parts(plant, parser, scenario)
+    # The arm's and hand's own controllers compensate their weight (as a UR's does).
+    plant.set_gravity_enabled(arm, False)
+    plant.set_gravity_enabled(hand, False)
+    plant.Finalize()
+
+    X_WS = pose6(scenario.pick_surface_pose)
+    for placement, body in zip(scenario.parts, bodies, strict=True):
+        plant.SetDefaultFreeBodyPose(body, X_WS @ pose6(placement.pose))
+    plant.SetDefaultPositions(arm, scenario.arm.initial_position)
+    q_hand = np.zeros(plant.num_positions(hand))
+    q_hand[instance_position_indices(plant, hand, hg.finger_joint_names())] = (
+        scenario.hand.initial_position
+    )
+    plant.SetDefaultPositions(hand, q_hand)
+
+    dt = scenario.time_step
+    # Arm: joint-rate command → desired state of its PD actuators.
+    arm_joints = [plant.GetJointByName(n, arm) for n in ARM_JOINTS]
+    arm_driver = builder.AddSystem(
+        ArmDriver(
+            scenario.arm,
+            [j.position_lower_limits()[0] for j in arm_joints],
+            [j.position_upper_limits()[0] for j in arm_joints],
+            dt,
+        )
+    )
+    arm_driver.set_name("arm_driver")
+    assert list(instance_actuator_indices(plant, arm, ARM_JOINTS)) == list(range(6))
+    builder.Connect(
+        arm_driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(arm)
+    )
+
+    # Hand: finger targets → desired state of its PD actuators (pads held at zero).
+    finger_joints = [plant.GetJointByName(n, hand) for n in hg.finger_joint_names()]
+    hand_driver = builder.AddSystem(
+        HandDriver(
+            instance_actuator_indices(plant, hand, hg.finger_joint_names()),
+            plant.num_actuated_dofs(hand),
+            scenario.hand.initial_position,
+            [j.position_lower_limits()[0] for j in finger_joints],
+            [j.position_upper_limits()[0] for j in finger_joints],
+            scenario.hand.velocity_limit,
+            dt,
+        )
+    )
+    hand_driver.set_name("hand_driver")
+    builder.Connect(
+        hand_driver.GetOutputPort("desired_state"), plant.get_desired_state_input_port(hand)
+    )
+
+    # Suction cups.
+    suction = builder.AddSystem(SuctionCups(plant, scenario.suction, bodies, dt))
+    suction.set_name("suction_cups")
+    builder.Connect(plant.get_body_poses_output_port(), suction.GetInputPort("body_poses"))
+    builder.Connect(scene_graph.get_query_output_port(), suction.GetInputPort("query_object"))
+    builder.Connect(
+        suction.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port()
+    )
+
+    # Pad sensors.
+    pads = builder.AddSystem(PadSensors(plant, scenario.pad_sensor, scenario.seed))
+    pads.set_name("pad_sensors")
+    builder.Connect(plant.get_state_output_port(hand), pads.GetInputPort("hand_state"))
+
+    # Encoders: select arm and finger positions/velocities out of the instance states.
+    def selector(instance, names, name):
+        nq, nv = plant.num_positions(instance), plant.num_velocities(instance)
+        idx = instance_position_indices(plant, instance, names)
+        sel_q = np.zeros((len(names), nq + nv))
+        sel_v = np.zeros((len(names), nq + nv))
+        for r, i in enumerate(idx):
+            sel_q[r, i] = 1.0
+            sel_v[r, nq + i] = 1.0  # one-DOF joints: same index in v as in q
+        gq = builder.AddNamedSystem(f"{name}_position_encoder", MatrixGain(sel_q))
+        gv = builder.AddNamedSystem(f"{name}_velocity_encoder", MatrixGain(sel_v))
+        builder.Connect(plant.get_state_output_port(instance), gq.get_input_port())
+        builder.Connect(plant.get_state_output_port(instance), gv.get_input_port())
+        builder.ExportOutput(gq.get_output_port(), f"{name}_position")
+        builder.ExportOutput(gv.get_output_port(), f"{name}_velocity")
+
+    selector(arm, ARM_JOINTS, "arm")
+    selector(hand, hg.finger_joint_names(), "finger")
+    builder.ExportOutput(pads.GetOutputPort("pad_readings"), "pad_readings")
+    builder.ExportOutput(suction.GetOutputPort("suction_pressure"), "suction_pressure")
+
+    # Inputs.
+    inputs = {
+        "arm_joint_rate_command": arm_driver.GetInputPort("arm_joint_rate_command"),
+        "finger_position_command": hand_driver.GetInputPort("finger_position_command"),
+        "suction_command": suction.GetInputPort("suction_command"),
+    }
+    if camera:
+        sensor = add_palm_camera(builder, plant, scene_graph, scenario.camera)
+        shutter = builder.AddSystem(CameraShutter(scenario.camera))
+        shutter.set_name("camera_shutter")
+        builder.Connect(sensor.color_image_output_port(), shutter.GetInputPort("color_image"))
+        builder.ExportOutput(shutter.GetOutputPort("camera_image"), "camera_image")
+        builder.ExportOutput(shutter.GetOutputPort("camera_frame_count"), "camera_frame_count")
+        inputs["camera_enable"] = shutter.GetInputPort("camera_enable")
+    for name, port in inputs.items():
+        builder.ExportInput(port, name)
+
+    builder.ExportOutput(plant.get_body_poses_output_port(), "ground_truth_body_poses")
+    builder.ExportOutput(suction.GetOutputPort("suction_seal"), "ground_truth_suction_seal")
+    builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
+        )
+    diagram = builder.Build()
+    diagram.set_name("station")
+    return Station(
+        diagram=diagram,
+        plant=plant,
+        scene_graph=scene_graph,
+        scenario=scenario,
+        parts=specs,
+        part_bodies=bodies,
+        arm_driver=arm_driver,
+        hand_driver=hand_driver,
+        meshcat=meshcat,
+    )
+
+
+def fix_default_inputs(station: Station, context) -> None:
+    """Fix every unconnected station input of a root context to its resting default."""
+    s = station.scenario
+    defaults = {
+        "arm_joint_rate_command": np.zeros(6),
+        "finger_position_command": np.asarray(s.hand.initial_position, dtype=float),
+        "suction_command": np.zeros(hg.NUM_CUPS),
+        "camera_enable": np.zeros(1),
+    }
+    d = station.diagram
+    for name, value in defaults.items():
+        if d.HasInputPort(name):
+            d.GetInputPort(name).FixValue(d.GetMyContextFromRoot(context), value)

@@ -1,0 +1,69 @@
+"""Hand driver (raw data layer): finger joint targets → the hand's PD actuator set-points.
+
+The six finger joints (per finger: spread, flex) move towards their commanded targets at no more
+than the finger speed limit; the eighteen pad-mount joints are PD actuators held at zero, which is
+what makes the pads compliant (stiffness and damping are their PD gains, see ``hand_geometry``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_kitting.station import hand_geometry as hg
+
+
+class HandDriver(LeafSystem):
+    """Input ``finger_position_command`` (6); output ``desired_state`` of the hand instance.
+
+    ``finger_slots`` are the finger joints' indices in the hand's actuator order (the desired
+    state is [q_d; v_d] over all hand actuators, pads included).
+    """
+
+    def __init__(
+        self,
+        finger_slots,
+        num_actuators: int,
+        initial,
+        lower,
+        upper,
+        velocity_limit: float,
+        time_step: float,
+    ):
+        super().__init__()
+        self._slots = np.asarray(finger_slots, dtype=int)
+        self._na = num_actuators
+        self._lower = np.asarray(lower, dtype=float)
+        self._upper = np.asarray(upper, dtype=float)
+        self._step = velocity_limit * time_step
+        self._command = self.DeclareVectorInputPort("finger_position_command", 2 * hg.NUM_FINGERS)
+        # State: the current finger set-points and their rates.
+        self._state = self.DeclareDiscreteState(
+            np.concatenate([np.asarray(initial, dtype=float), np.zeros(2 * hg.NUM_FINGERS)])
+        )
+        self._dt = time_step
+        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+        self.DeclareVectorOutputPort(
+            "desired_state", 2 * num_actuators, self._calc, {self.xd_ticket()}
+        )
+
+    def _update(self, context, discrete_state):
+        n = 2 * hg.NUM_FINGERS
+        q = context.get_discrete_state_vector().value()[:n]
+        target = np.clip(self._command.Eval(context), self._lower, self._upper)
+        q_new = q + np.clip(target - q, -self._step, self._step)
+        discrete_state.get_mutable_vector().SetFromVector(
+            np.concatenate([q_new, (q_new - q) / self._dt])
+        )
+
+    def _calc(self, context, output: BasicVector):
+        n = 2 * hg.NUM_FINGERS
+        x = context.get_discrete_state_vector().value()
+        xd = np.zeros(2 * self._na)
+        xd[self._slots] = x[:n]
+        xd[self._na + self._slots] = x[n:]
+        output.SetFromVector(xd)
+
+    def set_position(self, context, q) -> None:
+        """Reset the finger set-points to rest at ``q``."""
+        context.SetDiscreteState(np.concatenate([np.asarray(q, dtype=float), np.zeros(6)]))

@@ -1,0 +1,169 @@
+"""The station scenario: typed dataclasses loaded from YAML (the ``examples/hardware_sim`` pattern).
+
+A scenario says what the world *truly* is — where the pick surface and the place fixture really
+are (tilts included), which parts lie where — and how the raw-layer devices behave (suction, pad
+sensors, camera, drivers). The controller never sees it; scoring does.
+
+Poses are written ``[x, y, z, roll, pitch, yaw]`` in metres and degrees.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_kitting.config.loading import from_data, load_yaml_dataclass, num, vec
+from drake_kitting.paths import SCENARIOS_DIR
+
+UR5E_HOME = [0.0, -1.8, 1.9, -1.67, -1.5708, 0.0]
+
+
+def pose6(values) -> RigidTransform:
+    """``[x, y, z, roll_deg, pitch_deg, yaw_deg]`` → RigidTransform."""
+    v = np.asarray(values, dtype=float)
+    return RigidTransform(RollPitchYaw(np.radians(v[3:6])), v[0:3])
+
+
+@dataclass
+class PartPlacement:
+    """One part lying on the pick surface."""
+
+    #: A part name from ``models/parts/`` or the path of a part file.
+    part: str = "resin_case_10cm"
+    #: Pose of the part frame in the pick-surface frame, [x, y, z, roll, pitch, yaw] (m, deg).
+    pose: list[float] = vec(6)
+
+
+@dataclass
+class ArmConfig:
+    """The arm driver: integrates joint-rate commands into PD targets within the limits."""
+
+    initial_position: list[float] = vec(6, UR5E_HOME)
+    #: Joint speed limits [rad/s] (UR5e: 180 °/s on every joint).
+    velocity_limit: list[float] = vec(6, [np.pi] * 6, positive=True)
+    #: Joint acceleration limits [rad/s²].
+    acceleration_limit: list[float] = vec(6, [40.0] * 6, positive=True)
+
+
+@dataclass
+class HandConfig:
+    """The hand driver: finger joint targets, rate-limited."""
+
+    #: Per finger (spread, flex) [rad]; default: 120° layout, fingers straight down.
+    initial_position: list[float] = vec(6)
+    #: Finger joint speed limit [rad/s].
+    velocity_limit: float = num(6.0, positive=True)
+
+
+@dataclass
+class SuctionConfig:
+    """Suction cups: an ejector and valve per cup (after drake PR #19491's suction example)."""
+
+    #: Vacuum level when sealed [kPa below atmosphere].
+    vacuum_kpa: float = num(60.0, positive=True)
+    #: First-order time constants of pressure build-up and venting [s].
+    tau_build: float = num(0.030, positive=True)
+    tau_vent: float = num(0.015, positive=True)
+    #: Rim gap [m] at or below which a rim point counts as sealed.
+    seal_gap: float = num(0.0005, positive=True)
+    #: Rim gap [m] beyond which the cup exerts no force (the capture band).
+    capture_gap: float = num(0.004, positive=True)
+    #: Effective area / lip area (the lip's own width and the bellows reduce it).
+    area_ratio: float = num(0.8, positive=True, max=1.0)
+    #: Pressure sensor quantum [kPa].
+    sensor_quantum_kpa: float = num(0.1, nonnegative=True)
+
+
+@dataclass
+class PadSensorConfig:
+    """Capacitive pad deformation sensors: three readings per cup, imperfect on purpose."""
+
+    #: Per cup scale factors of the push-in and tilt readings (1 = exact).
+    push_scale: list[float] = vec(6, [1.0] * 6, positive=True)
+    tilt_scale: list[float] = vec(6, [1.0] * 6, positive=True)
+    #: White noise standard deviations [m], [rad].
+    push_noise: float = num(2e-6, nonnegative=True)
+    tilt_noise: float = num(2e-4, nonnegative=True)
+    #: Quantisation steps [m], [rad] (0 = none).
+    push_quantum: float = num(1e-6, nonnegative=True)
+    tilt_quantum: float = num(1e-4, nonnegative=True)
+    #: Latency [s], a whole number of sensor periods.
+    latency: float = num(0.002, nonnegative=True)
+    #: Sample period [s].
+    period: float = num(0.001, positive=True)
+
+
+@dataclass
+class CameraConfig:
+    """The palm RgbdSensor. It renders only while something enables it, at ``rate_hz``."""
+
+    width: int = 320
+    height: int = 240
+    fov_y_deg: float = num(75.0, positive=True, max=170.0)
+    rate_hz: float = num(60.0, positive=True)
+    near: float = num(0.005, positive=True)
+    far: float = num(2.0, positive=True)
+
+
+@dataclass
+class Scenario:
+    """Everything the station needs to build one world."""
+
+    #: Discrete plant step [s] (SAP).
+    time_step: float = num(0.001, positive=True, max=0.01)
+    discrete_contact_approximation: str = field(
+        default="sap", metadata={"choices": ("sap", "lagged", "similar", "tamsi")}
+    )
+    #: True pose of the pick surface (conveyor top) frame in world.
+    pick_surface_pose: list[float] = vec(6, [0.50, -0.25, 0.0, 0.0, 0.0, 0.0])
+    #: True pose of the place fixture's seat corner in world (tilts included).
+    fixture_pose: list[float] = vec(6, [0.45, 0.20, 0.0, 0.0, 0.0, 0.0])
+    parts: list[PartPlacement] = field(default_factory=lambda: [PartPlacement()])
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    hand: HandConfig = field(default_factory=HandConfig)
+    suction: SuctionConfig = field(default_factory=SuctionConfig)
+    pad_sensor: PadSensorConfig = field(default_factory=PadSensorConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    #: Seed of every random draw of the station (sensor noise).
+    seed: int = 0
+
+    def replace(self, **changes) -> Scenario:
+        return dataclasses.replace(self, **changes)
+
+
+def _validate(s: Scenario, file) -> Scenario:
+    from drake_kitting.config.part import load_part
+    from drake_kitting.errors import InputError
+
+    if s.camera.width <= 0 or s.camera.height <= 0:
+        raise InputError(file, "camera.width", "image size must be positive")
+    if s.camera.far <= s.camera.near:
+        raise InputError(file, "camera.far", "must be greater than camera.near")
+    if s.suction.capture_gap <= s.suction.seal_gap:
+        raise InputError(file, "suction.capture_gap", "must be greater than suction.seal_gap")
+    ticks = s.pad_sensor.latency / s.pad_sensor.period
+    if abs(ticks - round(ticks)) > 1e-6:
+        raise InputError(file, "pad_sensor.latency", "must be a whole number of periods")
+    for k, p in enumerate(s.parts):
+        try:
+            load_part(p.part)
+        except InputError as e:
+            if e.file == "<input>":
+                raise InputError(file, f"parts[{k}].part", e.message) from None
+            raise
+    return s
+
+
+def load_scenario(path: str | Path | None = None) -> Scenario:
+    """Load a scenario YAML file (default: ``scenarios/default.yaml``), validated."""
+    path = Path(path) if path is not None else SCENARIOS_DIR / "default.yaml"
+    return _validate(load_yaml_dataclass(path, Scenario), path)
+
+
+def scenario_from_dict(data: dict, file: str = "<scenario>") -> Scenario:
+    """Build a validated scenario from a plain dict (as if it had been read from YAML)."""
+    return _validate(from_data(data, Scenario, file), file)

@@ -1,0 +1,326 @@
+"""Palm camera feature extraction: raw RGBA image -> the camera error Δcam of eq. (5).
+
+Abe et al. (OMRON) convert the palm camera image into three numbers in vision phases
+(i_VFB = 1): the pixel error of a visual feature along the two image axes and its yaw error about
+the optical axis, ``Δcam = (du, dv, dyaw)``. The controller turns them into a pose error with
+``Δx = K_cam R_arm Δcam`` (eq. 5). This module is the raw data layer's half of that: it finds the
+feature, measures it against a reference, and says explicitly when there is no feature.
+
+Image conventions (Drake's camera frame C, which for the palm camera is the palm frame P):
+
+* ``u`` is the column index (image x, ``+x_C`` = ``+x_P``), ``v`` the row index (image y,
+  ``+y_C`` = ``+y_P``), both at pixel centres: pixel (0, 0) is at ``u = v = 0``.  With Drake's
+  ``CameraInfo(width, height, fov_y)`` the optical axis is at ``((width-1)/2, (height-1)/2)``.
+* ``yaw`` is the angle of the feature's major axis from ``+u`` towards ``+v``, which is a
+  right-handed rotation about the optical axis ``+z_C`` (the approach axis, pointing at the work).
+* ``du, dv, dyaw`` are *feature minus reference*.
+
+Features
+--------
+``dark_blob``: pixels whose luma (``cv2.COLOR_RGBA2GRAY``, ITU-R BT.601) is ``<= tolerance``, e.g.
+the black disc guide mark on a white patch of the place fixture.
+``color_blob``: pixels whose every RGB channel is within ``tolerance`` of ``color_rgb``
+(an L∞ colour distance, one ``cv2.inRange``), e.g. a part's top face against the conveyor.
+
+Of the 8-connected components of that mask, those that touch the image border (cut by it: their
+centroid would be biased) and those outside ``[min_area_px, max_area_px]`` are discarded; the
+largest remaining one is the feature. Its centroid and orientation come from its pixel moments
+(``cv2.moments`` on the component's own pixels), so sub-pixel accuracy is kept for any shape.
+"""
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.sensors import ImageRgba8U
+
+from drake_kitting.errors import InputError
+
+FEATURE_KINDS = ("dark_blob", "color_blob")
+
+#: Below this normalised second-moment anisotropy, sqrt((mu20-mu02)^2 + 4 mu11^2) / (mu20+mu02)
+#: (0 for a disc or a square, 0.6 for a 2:1 rectangle, 1 for a line), the blob has no usable
+#: major axis: ``Features.yaw_defined`` is False and ``dyaw`` is reported as 0.
+MIN_YAW_ANISOTROPY = 0.05
+
+#: Layout of the ``camera_features`` output port and of the extractor's discrete state.
+CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw]
+
+
+@dataclass
+class FeatureSpec:
+    """What to look for in the palm camera image and where it should be when aligned.
+
+    Loadable by ``pydrake.common.yaml.yaml_load_typed(schema=FeatureSpec, ...)``; check it with
+    :func:`validate_feature_spec`.
+
+    Attributes:
+        kind: ``"dark_blob"`` or ``"color_blob"``.
+        color_rgb: target colour (3 entries, 0..255); used by ``color_blob`` only.
+        tolerance: ``dark_blob``: luma threshold (a pixel belongs to the feature iff its luma is
+            ``<= tolerance``); ``color_blob``: largest allowed absolute difference per RGB channel.
+        min_area_px: smallest accepted blob, in pixels (> 0).
+        max_area_px: largest accepted blob, in pixels (>= min_area_px).
+        reference_px: ``[u, v]`` where the feature's centroid appears when aligned; empty (the
+            default) means the image centre ``((width-1)/2, (height-1)/2)``.
+        reference_yaw: major-axis angle [rad] of the feature when aligned (see module docstring).
+    """
+
+    kind: str = "dark_blob"
+    color_rgb: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    tolerance: float = 80.0
+    min_area_px: float = 30.0
+    max_area_px: float = 20000.0
+    reference_px: list[float] = field(default_factory=list)
+    reference_yaw: float = 0.0
+
+
+def _finite(x) -> bool:
+    try:
+        return math.isfinite(float(x))
+    except (TypeError, ValueError):
+        return False
+
+
+def validate_feature_spec(spec: FeatureSpec, file, field: str) -> None:
+    """Raise ``InputError(file, f"{field}.<attribute>", ...)`` if ``spec`` is not usable."""
+
+    def bad(attr: str, message: str):
+        raise InputError(file, f"{field}.{attr}", message)
+
+    if spec.kind not in FEATURE_KINDS:
+        bad("kind", f"must be one of {', '.join(FEATURE_KINDS)}; got {spec.kind!r}")
+    if spec.kind == "color_blob":
+        rgb = list(spec.color_rgb)
+        if len(rgb) != 3:
+            bad("color_rgb", f"must have 3 entries (R, G, B); got {len(rgb)}")
+        if not all(_finite(c) and 0.0 <= float(c) <= 255.0 for c in rgb):
+            bad("color_rgb", f"entries must be finite and within 0..255; got {rgb}")
+    if not (_finite(spec.tolerance) and 0.0 <= float(spec.tolerance) <= 255.0):
+        bad("tolerance", f"must be finite and within 0..255; got {spec.tolerance}")
+    if not (_finite(spec.min_area_px) and float(spec.min_area_px) > 0.0):
+        bad("min_area_px", f"must be finite and > 0; got {spec.min_area_px}")
+    if not _finite(spec.max_area_px):
+        bad("max_area_px", f"must be finite; got {spec.max_area_px}")
+    if float(spec.max_area_px) < float(spec.min_area_px):
+        bad(
+            "max_area_px",
+            f"must be >= min_area_px ({spec.min_area_px}); got {spec.max_area_px}",
+        )
+    ref = list(spec.reference_px)
+    if len(ref) not in (0, 2):
+        bad("reference_px", f"must have 2 entries [u, v] (or none for the centre); got {len(ref)}")
+    if not all(_finite(c) for c in ref):
+        bad("reference_px", f"entries must be finite; got {ref}")
+    if not _finite(spec.reference_yaw):
+        bad("reference_yaw", f"must be finite; got {spec.reference_yaw}")
+
+
+@dataclass
+class Features:
+    """One frame's Δcam (eq. 5) and the blob it came from.
+
+    Attributes:
+        valid: a feature was found. When False, ``du = dv = dyaw = area_px = 0`` and
+            ``centroid_px = (nan, nan)``: there is nothing to servo on (blackout, feature out of
+            view or cut by the border, too small or too large).
+        du, dv: centroid minus ``reference_px`` [pixels] along image x (u) and image y (v).
+        dyaw: major-axis angle minus ``reference_yaw`` [rad], wrapped to (-pi/2, pi/2]. A major
+            axis has no head or tail, so yaw is only known modulo pi; for a shape with 2-fold
+            symmetry (rectangle, ellipse, bar) this is the exact error. 0 when ``yaw_defined``
+            is False (near-isotropic blobs: discs, squares).
+        area_px: the blob's pixel count.
+        centroid_px: ``(u, v)`` of the blob's centroid [pixels].
+        yaw_defined: the blob is elongated enough (:data:`MIN_YAW_ANISOTROPY`) for ``dyaw``.
+    """
+
+    valid: bool
+    du: float = 0.0
+    dv: float = 0.0
+    dyaw: float = 0.0
+    area_px: float = 0.0
+    centroid_px: tuple[float, float] = (math.nan, math.nan)
+    yaw_defined: bool = False
+
+    @classmethod
+    def none(cls) -> "Features":
+        """The explicit "no feature" result."""
+        return cls(valid=False)
+
+    def as_vector(self) -> np.ndarray:
+        """``[valid, du, dv, dyaw]``, the layout of the ``camera_features`` port."""
+        if not self.valid:
+            return np.zeros(CAMERA_FEATURES_SIZE)
+        return np.array([1.0, self.du, self.dv, self.dyaw])
+
+
+def wrap_half_pi(angle: float) -> float:
+    """Wrap an axis angle to (-pi/2, pi/2]."""
+    a = math.fmod(angle, math.pi)  # (-pi, pi)
+    if a > math.pi / 2:
+        a -= math.pi
+    elif a <= -math.pi / 2:
+        a += math.pi
+    return a
+
+
+def feature_mask(rgba: np.ndarray, spec: FeatureSpec) -> np.ndarray:
+    """The uint8 (0/255) mask of pixels that match ``spec``; ``rgba`` is H×W×4 (or ×3) uint8."""
+    channels = rgba.shape[2]
+    if spec.kind == "dark_blob":
+        code = cv2.COLOR_RGBA2GRAY if channels == 4 else cv2.COLOR_RGB2GRAY
+        gray = cv2.cvtColor(rgba, code)
+        return cv2.threshold(gray, float(spec.tolerance), 255, cv2.THRESH_BINARY_INV)[1]
+    c = np.asarray(spec.color_rgb, dtype=float)
+    tol = float(spec.tolerance)
+    lo = tuple(np.clip(c - tol, 0.0, 255.0))
+    hi = tuple(np.clip(c + tol, 0.0, 255.0))
+    if channels == 4:  # alpha is ignored
+        lo, hi = lo + (0.0,), hi + (255.0,)
+    return cv2.inRange(rgba, lo, hi)
+
+
+def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
+    """Find the feature of ``spec`` in an H×W×4 (RGBA) or H×W×3 (RGB) uint8 image: Δcam of eq. (5).
+
+    ``spec`` is assumed valid (:func:`validate_feature_spec`). Cost: one colour conversion or
+    ``inRange``, one ``connectedComponentsWithStats`` (its cost does not grow with the number of
+    noise specks, unlike a Python loop over contours), and pixel moments over the chosen blob's
+    bounding box only — see ``python -m drake_kitting.station.bench_vision``.
+    """
+    if rgba.ndim != 3 or rgba.shape[2] not in (3, 4) or rgba.dtype != np.uint8:
+        raise ValueError(f"expected an H×W×4 or H×W×3 uint8 image; got {rgba.dtype} {rgba.shape}")
+    height, width = rgba.shape[:2]
+    if height < 3 or width < 3:
+        return Features.none()
+    mask = feature_mask(rgba, spec)
+    min_area = float(spec.min_area_px)
+    max_area = float(spec.max_area_px)
+
+    # 8-connected components with their bounding boxes and pixel counts, filtered in numpy.
+    # 16-bit labels are markedly faster; an H×W image has at most ceil(H/2)·ceil(W/2) components.
+    ltype = cv2.CV_16U if ((height + 1) // 2) * ((width + 1) // 2) < 65535 else cv2.CV_32S
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8, ltype=ltype)
+    if count <= 1:  # label 0 is the background
+        return Features.none()
+    xs, ys, ws, hs, areas = (stats[1:, j] for j in range(5))
+    candidates = (
+        (xs > 0)  # not cut by the border: its visible part would bias the centroid
+        & (ys > 0)
+        & (xs + ws < width)
+        & (ys + hs < height)
+        & (areas >= min_area)
+        & (areas <= max_area)
+    )
+    if not candidates.any():
+        return Features.none()
+    index = np.flatnonzero(candidates)[np.argmax(areas[candidates])]
+    label = index + 1
+    x, y, w, h = int(xs[index]), int(ys[index]), int(ws[index]), int(hs[index])
+    # Pixel moments of the chosen component only, over its bounding box.
+    roi = (labels[y : y + h, x : x + w] == label).view(np.uint8)
+    m = cv2.moments(roi, binaryImage=True)
+    area = m["m00"]
+    u = x + m["m10"] / area
+    v = y + m["m01"] / area
+    mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
+    spread = mu20 + mu02
+    anisotropy = math.hypot(mu20 - mu02, 2.0 * mu11) / spread if spread > 0.0 else 0.0
+    yaw_defined = anisotropy >= MIN_YAW_ANISOTROPY
+    if yaw_defined:
+        yaw = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
+        dyaw = wrap_half_pi(yaw - float(spec.reference_yaw))
+    else:
+        dyaw = 0.0
+    if len(spec.reference_px) == 2:
+        u_ref, v_ref = float(spec.reference_px[0]), float(spec.reference_px[1])
+    else:
+        u_ref, v_ref = (width - 1) / 2.0, (height - 1) / 2.0
+    return Features(
+        valid=True,
+        du=u - u_ref,
+        dv=v - v_ref,
+        dyaw=dyaw,
+        area_px=float(area),
+        centroid_px=(u, v),
+        yaw_defined=yaw_defined,
+    )
+
+
+def pixels_per_meter(camera_info, depth_m: float) -> np.ndarray:
+    """``[focal_x, focal_y] / depth_m``: image pixels per metre of motion in a plane at that depth.
+
+    ``camera_info`` is a ``pydrake.systems.sensors.CameraInfo`` (anything with ``focal_x()`` and
+    ``focal_y()`` in pixels). The controller's K_cam (eq. 5) uses the inverse, metres per pixel.
+    """
+    depth = float(depth_m)
+    if not (math.isfinite(depth) and depth > 0.0):
+        raise ValueError(f"depth_m must be finite and > 0; got {depth_m}")
+    return np.array([camera_info.focal_x(), camera_info.focal_y()], dtype=float) / depth
+
+
+class CameraFeatureExtractor(LeafSystem):
+    """Sampled camera feature extraction: the camera error Δcam of eq. (5), Abe et al.
+
+    Input ports:
+        color_image: ``ImageRgba8U`` (e.g. ``RgbdSensor.color_image_output_port()``).
+        enable: size 1; ``> 0.5`` means a vision phase (i_VFB = 1).
+    Output port:
+        camera_features: ``[valid, du, dv, dyaw]`` (pixels, pixels, rad; see :class:`Features`).
+
+    A periodic discrete update at ``rate_hz`` stores the latest ``[valid, du, dv, dyaw]``. The
+    image port is evaluated only in that update and only while ``enable`` is on, so the upstream
+    ``RgbdSensor`` renders only in vision phases. While ``enable`` is off the update stores zeros
+    and the output reads ``valid = 0`` at once (it depends on ``enable`` directly, never on the
+    image); after ``enable`` turns on it reads ``valid = 0`` until the first update has seen a
+    frame, so no stale features from an earlier vision phase are ever reported.
+    """
+
+    def __init__(self, spec: FeatureSpec, rate_hz: float = 60.0, offset_sec: float = 0.0):
+        super().__init__()
+        validate_feature_spec(spec, "<CameraFeatureExtractor>", "spec")
+        if not (_finite(rate_hz) and rate_hz > 0.0):
+            raise InputError("<CameraFeatureExtractor>", "rate_hz", f"must be > 0; got {rate_hz}")
+        self._spec = copy.deepcopy(spec)
+        self.rate_hz = float(rate_hz)
+        self._image_port = self.DeclareAbstractInputPort(
+            "color_image", AbstractValue.Make(ImageRgba8U())
+        )
+        self._enable_port = self.DeclareVectorInputPort("enable", 1)
+        self._state_index = self.DeclareDiscreteState(CAMERA_FEATURES_SIZE)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / self.rate_hz, offset_sec, self._update)
+        self.DeclareVectorOutputPort(
+            "camera_features",
+            CAMERA_FEATURES_SIZE,
+            self._calc_output,
+            prerequisites_of_calc={
+                self.discrete_state_ticket(self._state_index),
+                self.input_port_ticket(self._enable_port.get_index()),
+            },
+        )
+
+    @property
+    def spec(self) -> FeatureSpec:
+        return self._spec
+
+    def _enabled(self, context) -> bool:
+        return float(self._enable_port.Eval(context)[0]) > 0.5
+
+    def _update(self, context, discrete_state):
+        if self._enabled(context):
+            image = self._image_port.Eval(context)
+            value = extract_features(image.data, self._spec).as_vector()
+        else:
+            value = np.zeros(CAMERA_FEATURES_SIZE)
+        discrete_state.set_value(int(self._state_index), value)
+        return EventStatus.Succeeded()
+
+    def _calc_output(self, context, output):
+        if self._enabled(context):
+            output.SetFromVector(context.get_discrete_state(self._state_index).value())
+        else:
+            output.SetFromVector(np.zeros(CAMERA_FEATURES_SIZE))

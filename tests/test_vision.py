@@ -1,0 +1,406 @@
+"""Palm camera feature extraction (Δcam of eq. 5): synthetic images and a real Drake render."""
+
+import math
+import time
+
+import cv2
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.geometry import (
+    Box,
+    ClippingRange,
+    ColorRenderCamera,
+    Cylinder,
+    DepthRange,
+    DepthRenderCamera,
+    MakeRenderEngineVtk,
+    RenderCameraCore,
+    RenderEngineVtkParams,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.sensors import CameraInfo, ImageRgba8U, RgbdSensor
+
+from drake_kitting.errors import InputError
+from drake_kitting.station.vision import (
+    CameraFeatureExtractor,
+    Features,
+    FeatureSpec,
+    extract_features,
+    pixels_per_meter,
+    validate_feature_spec,
+    wrap_half_pi,
+)
+
+W, H = 320, 240
+SHIFT = 8  # fractional bits for sub-pixel cv2 drawing
+DARK = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=50.0, max_area_px=20000.0)
+
+
+def _fx(value: float) -> int:
+    return int(round(value * (1 << SHIFT)))
+
+
+def disc_on_patch(center, radius, background=40, size=(W, H)) -> np.ndarray:
+    """A black disc on a white patch on a dark 'conveyor' (RGBA), drawn anti-aliased."""
+    w, h = size
+    img = np.full((h, w, 4), 255, np.uint8)
+    img[..., :3] = background
+    cv2.rectangle(img, (w // 4, h // 6), (3 * w // 4, 5 * h // 6), (255, 255, 255, 255), -1)
+    cv2.circle(
+        img,
+        (_fx(center[0]), _fx(center[1])),
+        _fx(radius),
+        (0, 0, 0, 255),
+        -1,
+        cv2.LINE_AA,
+        SHIFT,
+    )
+    return img
+
+
+def rotated_rect(center, length, width, angle, color=(200, 40, 30), background=128):
+    """A filled rectangle, long side at ``angle`` from +u towards +v, on a grey background."""
+    img = np.full((H, W, 4), 255, np.uint8)
+    img[..., :3] = background
+    a = np.array([math.cos(angle), math.sin(angle)]) * length / 2
+    b = np.array([-math.sin(angle), math.cos(angle)]) * width / 2
+    c = np.asarray(center, float)
+    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b])
+    pts = np.round(corners * (1 << SHIFT)).astype(np.int32)
+    cv2.fillPoly(img, [pts], (*color, 255), cv2.LINE_AA, SHIFT)
+    return img
+
+
+# ---------------------------------------------------------------- synthetic images
+
+
+@pytest.mark.parametrize("center", [(160.0, 120.0), (171.3, 103.7), (140.55, 131.25)])
+def test_disc_centroid(center):
+    f = extract_features(disc_on_patch(center, 14.0), DARK)
+    assert f.valid
+    assert abs(f.centroid_px[0] - center[0]) < 0.5
+    assert abs(f.centroid_px[1] - center[1]) < 0.5
+    # Default reference: the image centre ((W-1)/2, (H-1)/2), Drake's principal point.
+    assert f.du == pytest.approx(f.centroid_px[0] - (W - 1) / 2)
+    assert f.dv == pytest.approx(f.centroid_px[1] - (H - 1) / 2)
+    assert f.area_px == pytest.approx(math.pi * 14.0**2, rel=0.1)  # cv2 draws the rim too
+    # A disc has no major axis: yaw is reported as 0, flagged undefined.
+    assert not f.yaw_defined and f.dyaw == 0.0
+    np.testing.assert_allclose(f.as_vector(), [1.0, f.du, f.dv, 0.0])
+
+
+def test_reference_px():
+    spec = FeatureSpec(kind="dark_blob", tolerance=80.0, reference_px=[150.0, 110.0])
+    f = extract_features(disc_on_patch((171.3, 103.7), 12.0), spec)
+    assert f.valid
+    assert f.du == pytest.approx(21.3, abs=0.5)
+    assert f.dv == pytest.approx(-6.3, abs=0.5)
+
+
+@pytest.mark.parametrize("deg", [0.0, 7.5, 30.0, 45.0, -20.0, 80.0, -89.0, 90.0])
+def test_rotated_rectangle_yaw(deg):
+    spec = FeatureSpec(
+        kind="color_blob",
+        color_rgb=[200.0, 40.0, 30.0],
+        tolerance=40.0,
+        min_area_px=100.0,
+        max_area_px=10000.0,
+    )
+    center = (151.4, 128.8)
+    f = extract_features(rotated_rect(center, 70.0, 28.0, math.radians(deg)), spec)
+    assert f.valid and f.yaw_defined
+    assert abs(f.centroid_px[0] - center[0]) < 0.5
+    assert abs(f.centroid_px[1] - center[1]) < 0.5
+    assert abs(math.degrees(wrap_half_pi(f.dyaw - math.radians(deg)))) < 1.0
+    assert -math.pi / 2 < f.dyaw <= math.pi / 2
+
+
+def test_yaw_relative_to_reference_is_wrapped():
+    spec = FeatureSpec(
+        kind="color_blob",
+        color_rgb=[200.0, 40.0, 30.0],
+        tolerance=40.0,
+        reference_yaw=math.radians(80.0),
+    )
+    f = extract_features(rotated_rect((160, 120), 70.0, 28.0, math.radians(-85.0)), spec)
+    # -85° - 80° = -165° ≡ +15° for an axis (no head or tail).
+    assert math.degrees(f.dyaw) == pytest.approx(15.0, abs=1.0)
+
+
+def test_color_blob_ignores_other_colours():
+    spec = FeatureSpec(kind="color_blob", color_rgb=[30.0, 60.0, 220.0], tolerance=40.0)
+    img = rotated_rect((100, 120), 80.0, 40.0, 0.3)  # red, larger
+    cv2.circle(img, (230, 90), 15, (30, 60, 220, 255), -1)  # blue, the feature
+    f = extract_features(img, spec)
+    assert f.valid
+    assert f.centroid_px == pytest.approx((230.0, 90.0), abs=0.5)
+    # RGB (3-channel) input gives the same answer.
+    f3 = extract_features(np.ascontiguousarray(img[..., :3]), spec)
+    assert f3.centroid_px == pytest.approx(f.centroid_px)
+
+
+def test_largest_within_limits():
+    img = disc_on_patch((130.0, 120.0), 20.0)
+    cv2.circle(img, (200, 120), 8, (0, 0, 0, 255), -1)
+    assert extract_features(img, DARK).centroid_px == pytest.approx((130.0, 120.0), abs=0.5)
+    small_only = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=50.0, max_area_px=600)
+    assert extract_features(img, small_only).centroid_px == pytest.approx((200.0, 120.0), abs=0.5)
+
+
+def test_noise_specks_do_not_matter():
+    rng = np.random.default_rng(1)
+    img = disc_on_patch((171.3, 103.7), 14.0, background=255)
+    specks = rng.random((H, W)) < 0.01
+    img[specks, :3] = 0
+    f = extract_features(img, DARK)
+    assert f.valid
+    assert f.centroid_px == pytest.approx((171.3, 103.7), abs=0.5)
+
+
+def _assert_none(f: Features):
+    assert not f.valid
+    np.testing.assert_array_equal(f.as_vector(), np.zeros(4))
+
+
+def test_no_feature_black_image():
+    # Blackout: everything is "dark", one component that fills the frame (border, too large).
+    _assert_none(extract_features(np.zeros((H, W, 4), np.uint8), DARK))
+    color = FeatureSpec(kind="color_blob", color_rgb=[0.0, 0.0, 0.0], tolerance=20.0)
+    _assert_none(extract_features(np.zeros((H, W, 4), np.uint8), color))
+
+
+def test_no_feature_blank_image():
+    _assert_none(extract_features(np.full((H, W, 4), 255, np.uint8), DARK))
+    grey = np.full((H, W, 4), 128, np.uint8)
+    red = FeatureSpec(kind="color_blob", color_rgb=[200.0, 40.0, 30.0], tolerance=40.0)
+    _assert_none(extract_features(grey, red))
+
+
+def test_no_feature_cut_by_border():
+    img = np.full((H, W, 4), 255, np.uint8)
+    cv2.circle(img, (6, 120), 14, (0, 0, 0, 255), -1)  # left edge
+    _assert_none(extract_features(img, DARK))
+    img = np.full((H, W, 4), 255, np.uint8)
+    cv2.circle(img, (160, H - 3), 14, (0, 0, 0, 255), -1)  # bottom edge
+    _assert_none(extract_features(img, DARK))
+
+
+def test_no_feature_too_small_or_too_large():
+    img = disc_on_patch((160.0, 120.0), 3.0)  # ~28 px < 50
+    _assert_none(extract_features(img, DARK))
+    big = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=10.0, max_area_px=200.0)
+    _assert_none(extract_features(disc_on_patch((160.0, 120.0), 14.0), big))
+
+
+def test_rejects_wrong_image_type():
+    with pytest.raises(ValueError):
+        extract_features(np.zeros((H, W), np.uint8), DARK)
+    with pytest.raises(ValueError):
+        extract_features(np.zeros((H, W, 4), np.float32), DARK)
+
+
+def test_wrap_half_pi():
+    for a in np.linspace(-7.0, 7.0, 101):
+        w = wrap_half_pi(a)
+        assert -math.pi / 2 < w <= math.pi / 2
+        assert math.sin(2 * (w - a)) == pytest.approx(0.0, abs=1e-9)  # same axis
+    assert wrap_half_pi(math.pi / 2) == pytest.approx(math.pi / 2)
+    assert wrap_half_pi(-math.pi / 2) == pytest.approx(math.pi / 2)
+
+
+def test_extraction_within_1ms_at_320x240():
+    img = disc_on_patch((171.3, 103.7), 14.0)
+    img[..., :3] = np.clip(
+        img[..., :3].astype(np.int16) + np.random.default_rng(0).normal(0, 3, (H, W, 1)), 0, 255
+    ).astype(np.uint8)
+    for _ in range(20):
+        extract_features(img, DARK)
+    times = []
+    for _ in range(200):
+        t0 = time.perf_counter()
+        extract_features(img, DARK)
+        times.append(time.perf_counter() - t0)
+    assert np.median(times) < 1e-3
+
+
+# ---------------------------------------------------------------- spec loading and validation
+
+
+def test_yaml_load_and_validate():
+    spec = yaml_load_typed(
+        schema=FeatureSpec,
+        data="""
+kind: color_blob
+color_rgb: [200, 40, 30]
+tolerance: 40
+min_area_px: 100
+max_area_px: 5000
+reference_px: [150.5, 118]
+reference_yaw: 0.1
+""",
+    )
+    assert spec.color_rgb == [200.0, 40.0, 30.0] and spec.reference_px == [150.5, 118.0]
+    validate_feature_spec(spec, "part.yaml", "visual_feature")
+    validate_feature_spec(FeatureSpec(), "part.yaml", "visual_feature")  # defaults are valid
+
+
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        ({"kind": "edge"}, "kind"),
+        ({"kind": "color_blob", "color_rgb": [1.0, 2.0]}, "color_rgb"),
+        ({"kind": "color_blob", "color_rgb": [1.0, 2.0, 300.0]}, "color_rgb"),
+        ({"tolerance": -1.0}, "tolerance"),
+        ({"tolerance": math.nan}, "tolerance"),
+        ({"min_area_px": 0.0}, "min_area_px"),
+        ({"min_area_px": math.inf}, "min_area_px"),
+        ({"min_area_px": 100.0, "max_area_px": 50.0}, "max_area_px"),
+        ({"max_area_px": math.inf}, "max_area_px"),
+        ({"reference_px": [1.0]}, "reference_px"),
+        ({"reference_px": [1.0, 2.0, 3.0]}, "reference_px"),
+        ({"reference_px": [1.0, math.nan]}, "reference_px"),
+        ({"reference_yaw": math.inf}, "reference_yaw"),
+    ],
+)
+def test_validate_rejects(changes, field):
+    spec = FeatureSpec(**changes)
+    with pytest.raises(InputError) as err:
+        validate_feature_spec(spec, "parts/pcb.yaml", "visual_feature")
+    assert err.value.file == "parts/pcb.yaml"
+    assert err.value.field == f"visual_feature.{field}"
+    assert "\n" not in str(err.value)
+
+
+def test_pixels_per_meter():
+    info = CameraInfo(W, H, math.radians(75.0))
+    ppm = pixels_per_meter(info, 0.1)
+    assert ppm == pytest.approx([info.focal_x() / 0.1, info.focal_y() / 0.1])
+    assert ppm[1] == pytest.approx((H / 2) / math.tan(math.radians(37.5)) / 0.1)
+    with pytest.raises(ValueError):
+        pixels_per_meter(info, 0.0)
+
+
+# ---------------------------------------------------------------- real Drake render
+
+
+class CountingImagePassThrough(LeafSystem):
+    """Forwards an ImageRgba8U and counts how often its output was computed (= renders)."""
+
+    def __init__(self):
+        super().__init__()
+        self.count = 0
+        self._in = self.DeclareAbstractInputPort("color_image", AbstractValue.Make(ImageRgba8U()))
+        self.DeclareAbstractOutputPort(
+            "color_image", lambda: AbstractValue.Make(ImageRgba8U()), self._calc
+        )
+
+    def _calc(self, context, output):
+        self.count += 1
+        output.set_value(self._in.Eval(context))
+
+
+CAMERA_HEIGHT = 0.101  # above the box top; the disc top is at 1 mm, so the depth is 0.100 m
+DEPTH = 0.100
+DISC_RADIUS = 0.010
+RATE_HZ = 60.0
+
+
+def build_rendered_scene():
+    """Black Ø20 mm disc (free body, no gravity) on a white box, RgbdSensor 0.1 m above it."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.001)
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    white = np.array([1.0, 1.0, 1.0, 1.0])
+    plant.RegisterVisualGeometry(
+        plant.world_body(), RigidTransform([0, 0, -0.01]), Box(0.2, 0.2, 0.02), "patch", white
+    )
+    disc = plant.AddRigidBody(
+        "disc", SpatialInertia.SolidCylinderWithMass(0.01, DISC_RADIUS, 0.001, [0, 0, 1])
+    )
+    plant.RegisterVisualGeometry(
+        disc,
+        RigidTransform([0, 0, 0.0005]),
+        Cylinder(DISC_RADIUS, 0.001),
+        "disc",
+        np.array([0.0, 0.0, 0.0, 1.0]),
+    )
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])  # the disc stays put
+    plant.Finalize()
+
+    info = CameraInfo(W, H, math.radians(75.0))
+    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 2.0), RigidTransform())
+    # Looking straight down: z_C = -z_W, x_C = x_W, y_C = -y_W.
+    X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, CAMERA_HEIGHT])
+    sensor = builder.AddSystem(
+        RgbdSensor(
+            scene_graph.world_frame_id(),
+            X_WC,
+            ColorRenderCamera(core, False),
+            DepthRenderCamera(core, DepthRange(0.01, 2.0)),
+        )
+    )
+    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    counter = builder.AddSystem(CountingImagePassThrough())
+    builder.Connect(sensor.color_image_output_port(), counter.get_input_port())
+    spec = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=50.0, max_area_px=20000.0)
+    extractor = builder.AddSystem(CameraFeatureExtractor(spec, rate_hz=RATE_HZ))
+    builder.Connect(counter.get_output_port(), extractor.GetInputPort("color_image"))
+    builder.ExportInput(extractor.GetInputPort("enable"), "enable")
+    builder.ExportOutput(extractor.GetOutputPort("camera_features"), "camera_features")
+    diagram = builder.Build()
+    return diagram, plant, disc, counter, info
+
+
+@pytest.fixture(scope="module")
+def rendered_scene():
+    return build_rendered_scene()
+
+
+def _run(rendered_scene, enable: float, disc_y: float, periods: int = 3):
+    diagram, plant, disc, counter, _ = rendered_scene
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("enable").FixValue(context, [enable])
+    plant.SetFreeBodyPose(plant.GetMyContextFromRoot(context), disc, RigidTransform([0, disc_y, 0]))
+    counter.count = 0
+    simulator.Initialize()
+    simulator.AdvanceTo(periods / RATE_HZ + 1e-4)
+    return simulator, diagram.GetOutputPort("camera_features").Eval(context).copy(), counter.count
+
+
+def test_drake_render_moves_by_predicted_pixels(rendered_scene):
+    info = rendered_scene[4]
+    _, at0, renders = _run(rendered_scene, 1.0, 0.0)
+    assert renders >= 3
+    _, at5, _ = _run(rendered_scene, 1.0, 0.005)
+    assert at0[0] == 1.0 and at5[0] == 1.0
+    # On the optical axis (within a pixel: VTK's rasterisation is within half a pixel).
+    assert abs(at0[1]) < 1.0 and abs(at0[2]) < 1.0
+    predicted = info.focal_y() * 0.005 / DEPTH  # ~7.8 px
+    assert predicted == pytest.approx(pixels_per_meter(info, DEPTH)[1] * 0.005)
+    # +5 mm in world y is -5 mm in camera y (the camera looks down): v decreases.
+    dv = at5[2] - at0[2]
+    assert dv == pytest.approx(-predicted, rel=0.10)
+    assert abs(at5[1] - at0[1]) < 0.1 * predicted
+
+
+def test_drake_no_render_when_disabled(rendered_scene):
+    simulator, out, renders = _run(rendered_scene, 0.0, 0.0, periods=4)
+    assert renders == 0
+    np.testing.assert_array_equal(out, np.zeros(4))
+    # Turning it on renders at the next update; turning it off reads valid = 0 at once.
+    diagram = rendered_scene[0]
+    context = simulator.get_mutable_context()
+    port = diagram.GetInputPort("enable")
+    port.FixValue(context, [1.0])
+    simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
+    assert rendered_scene[3].count >= 1
+    assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 1.0
+    port.FixValue(context, [0.0])
+    assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 0.0
