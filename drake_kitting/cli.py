@@ -16,7 +16,9 @@ def _cmd_station(args) -> int:
     from drake_kitting.station.demo import run_station_demo
 
     result = run_station_demo(
-        scenario_path=args.scenario, duration=args.duration, picture=args.out,
+        scenario_path=args.scenario,
+        duration=args.duration,
+        picture=args.out,
         meshcat=args.meshcat,
     )
     print(
@@ -39,7 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("station", help="simulate the station's scripted pick and write a picture")
-    s.add_argument("--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)")
+    s.add_argument(
+        "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
+    )
     s.add_argument("--duration", type=float, default=4.0, help="simulated seconds")
     s.add_argument("--out", default="station.png", help="PNG picture of the final state")
     s.add_argument("--meshcat", action="store_true", help="show the run in Meshcat")

@@ -152,12 +152,12 @@ def make_station(
     plant.WeldFrames(plant.GetFrameByName("tool0", arm), plant.GetFrameByName("palm_mount", hand))
     plant.WeldFrames(
         plant.world_frame(),
-        plant.GetFrameByName("conveyor", conveyor),
+        plant.GetFrameByName("belt_top", conveyor),
         pose6(scenario.pick_surface_pose),
     )
     plant.WeldFrames(
         plant.world_frame(),
-        plant.GetFrameByName("fixture", fixture),
+        plant.GetFrameByName("seat_corner", fixture),
         pose6(scenario.fixture_pose),
     )
     specs, bodies = _add_parts(plant, parser, scenario)
@@ -168,7 +168,7 @@ def make_station(
 
     X_WS = pose6(scenario.pick_surface_pose)
     for placement, body in zip(scenario.parts, bodies, strict=True):
-        plant.SetDefaultFreeBodyPose(body, X_WS @ pose6(placement.pose))
+        plant.SetDefaultFloatingBaseBodyPose(body, X_WS @ pose6(placement.pose))
     plant.SetDefaultPositions(arm, scenario.arm.initial_position)
     q_hand = np.zeros(plant.num_positions(hand))
     q_hand[instance_position_indices(plant, hand, hg.finger_joint_names())] = (

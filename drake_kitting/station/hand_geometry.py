@@ -17,7 +17,8 @@ Frames
   finger 3 in parallel (the paper's "two parallel fingers opposing one").
 * Flex joint ``finger_i_flex``: revolute about ``+y_B``. At flex 0 the finger points along
   ``+z_P``; positive flex moves the tip towards the palm axis (closing). Flex ``FLEX_SUCTION``
-  (-90°) folds the finger outwards so that its inner face, which carries the cups, faces ``+z_P``.
+  (-90°) folds the finger outwards so that its inner face, which carries the cups, faces ``+z_P``;
+  ``FLEX_STOWED`` (-120°) folds an idle finger further back, out of the sucking finger's way.
 * Finger frame ``F_i``: ``B_i`` rotated by the flex angle about ``y_B``; the finger is a box of
   ``FINGER_THICKNESS`` (x) × ``FINGER_WIDTH`` (y) × ``FINGER_LENGTH`` (z) from the hinge along
   ``+z_F``; its inner face is the plane ``x_F = FINGER_THICKNESS / 2``.
@@ -26,7 +27,8 @@ Frames
   ``x_C = +z_F`` (towards the finger tip), ``y_C = -y_F``.
 * Each cup rides on a 3-DOF compliant mount: ``finger_i_cup_j_push`` (prismatic along ``-z_C``, so a
   positive value means pushed in), then ``..._tilt_x`` (revolute about ``x_C``), then
-  ``..._tilt_y`` (revolute about ``y_C``). These are PD-controlled actuators held at zero, which
+  ``..._tilt_y`` (revolute about ``y_C``); both tilt axes pass through the lip centre (a remote
+  centre of compliance, as a bellows cup tilts about its lip), so tilting does not slide the lip. These are PD-controlled actuators held at zero, which
   the discrete SAP solver treats implicitly (stable at 1 ms with gram-scale pad bodies).
 """
 
@@ -52,8 +54,11 @@ FINGER_AZIMUTH = (math.radians(60.0), math.radians(-60.0), math.radians(180.0))
 SPREAD_AXIS_SIGN = (-1.0, 1.0, 1.0)
 SPREAD_PARALLEL = math.radians(60.0)
 SPREAD_LIMITS = (math.radians(-30.0), math.radians(90.0))
-FLEX_LIMITS = (math.radians(-100.0), math.radians(100.0))
+FLEX_LIMITS = (math.radians(-125.0), math.radians(100.0))
 FLEX_SUCTION = math.radians(-90.0)
+#: Flex of the idle fingers during single-finger suction: folded back, cups well above the lip
+#: plane of the sucking finger.
+FLEX_STOWED = math.radians(-120.0)
 
 FINGER_LENGTH = 0.070
 FINGER_THICKNESS = 0.012
@@ -71,7 +76,7 @@ CUP_NAMES = ("large", "small")
 #: Pad mount compliance (per joint): stiffness and damping of the PD actuators held at zero.
 PUSH_STIFFNESS = 2000.0  # N/m
 PUSH_DAMPING = 6.0  # N s/m
-TILT_STIFFNESS = 0.30  # N m/rad
+TILT_STIFFNESS = 0.20  # N m/rad
 TILT_DAMPING = 0.002  # N m s/rad
 PUSH_LIMITS = (-0.003, 0.008)
 TILT_LIMITS = (-0.35, 0.35)

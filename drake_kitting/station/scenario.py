@@ -7,8 +7,6 @@ sensors, camera, drivers). The controller never sees it; scoring does.
 Poses are written ``[x, y, z, roll, pitch, yaw]`` in metres and degrees.
 """
 
-from __future__ import annotations
-
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -131,7 +129,7 @@ class Scenario:
     #: Seed of every random draw of the station (sensor noise).
     seed: int = 0
 
-    def replace(self, **changes) -> Scenario:
+    def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)
 
 

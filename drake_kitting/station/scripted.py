@@ -15,7 +15,7 @@ from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import Solve
 from pydrake.systems.framework import LeafSystem
-from pydrake.trajectories import PiecewisePose
+from pydrake.trajectories import PiecewisePolynomial, PiecewisePose, PiecewiseQuaternionSlerp
 
 
 def hand_pose_ik(plant, frame, X_WF: RigidTransform, q_guess, tol=1e-5) -> np.ndarray:
@@ -44,9 +44,8 @@ def hand_pose_ik(plant, frame, X_WF: RigidTransform, q_guess, tol=1e-5) -> np.nd
 
 def _arm_joints(plant):
     arm = plant.GetModelInstanceByName("ur5e")
-    return [
-        plant.get_joint(j) for j in plant.GetJointIndices(arm) if plant.get_joint(j).num_velocities()
-    ]
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices(arm)]
+    return [j for j in joints if j.num_velocities() > 0]
 
 
 class ScriptedMotion(LeafSystem):
@@ -61,9 +60,9 @@ class ScriptedMotion(LeafSystem):
         plant,
         frame,
         trajectory: PiecewisePose,
-        suction=((0.0, np.zeros(6)),),
-        fingers=((0.0, np.zeros(6)),),
-        camera=((0.0, np.zeros(1)),),
+        suction=((0.0, (0.0,) * 6),),
+        fingers=((0.0, (0.0,) * 6),),
+        camera=((0.0, (0.0,)),),
         gain: float = 20.0,
         damping: float = 1e-3,
         period: float = 0.001,
@@ -128,8 +127,14 @@ class ScriptedMotion(LeafSystem):
         )
 
 
-def linear_pose_path(times, poses) -> PiecewisePose:
-    """Cubic pose spline through ``poses`` at ``times``, at rest at the two ends."""
-    return PiecewisePose.MakeCubicLinearWithEndLinearVelocity(
-        list(times), list(poses), np.zeros(3), np.zeros(3)
-    )
+def rest_to_rest_path(times, poses) -> PiecewisePose:
+    """Pose path through ``poses`` at ``times``, at rest at every knot.
+
+    Positions are cubic Hermite segments with zero end speeds (peak acceleration ``6 d / T²``
+    over a segment of length d and duration T); orientations are slerped.
+    """
+    times = np.asarray(times, dtype=float)
+    positions = np.column_stack([X.translation() for X in poses])
+    position = PiecewisePolynomial.CubicHermite(times, positions, np.zeros_like(positions))
+    orientation = PiecewiseQuaternionSlerp(list(times), [X.rotation() for X in poses])
+    return PiecewisePose(position, orientation)

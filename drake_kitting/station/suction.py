@@ -36,6 +36,7 @@ from pydrake.common.value import Value
 from pydrake.geometry import QueryObject
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_kitting.station import hand_geometry as hg
@@ -203,7 +204,7 @@ class SuctionCups(LeafSystem):
 
 def _applied(body_index, X_WB, p_W, F_W) -> ExternallyAppliedSpatialForce:
     f = ExternallyAppliedSpatialForce()
-    f.body_index = body_index
+    f.body_index = BodyIndex(int(body_index))
     f.p_BoBq_B = X_WB.inverse().multiply(p_W)
     f.F_Bq_W = F_W
     return f

@@ -1,0 +1,228 @@
+"""The phase parameters as the blocks use them, precomputed once per phase (not per tick).
+
+:class:`PhaseParameters` is what the ``phase_parameters`` port carries: a :class:`~.phases.Phase`
+turned into NumPy arrays and Drake objects, with every per-phase matrix, mask and code computed
+when the extractor is built, so the 1 ms tick does no parsing, no lookups by name and no
+allocation for them. :class:`ControllerConfig` holds the constants that are not per phase (the
+paper's k_p, k_hnd, the control period, the raw-layer converters' settings).
+
+Conventions: 6-vectors are ``[linear; angular]`` in the world frame (see ``phases.py``); finger
+vectors follow ``hand_geometry.finger_joint_names()`` (per finger: spread, flex); cup vectors
+follow ``hand_geometry.cup_names()``.
+"""
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+
+from drake_kitting.config.loading import num, vec
+from drake_kitting.controller.phases import Phase, Task
+from drake_kitting.station import hand_geometry as hg
+
+# Goal judgement's status codes (``status`` port, entry 0).
+RUNNING, DONE, FAILED = 0, 1, 2
+# Failure reasons (``status`` port, entry 1).
+REASON_NONE, REASON_TIMEOUT, REASON_VACUUM_LOST, REASON_NO_CAMERA_FEATURE = 0, 1, 2, 3
+STATUS_NAMES = {RUNNING: "running", DONE: "done", FAILED: "failed"}
+REASON_NAMES = {
+    REASON_NONE: "none",
+    REASON_TIMEOUT: "timeout",
+    REASON_VACUUM_LOST: "vacuum_lost",
+    REASON_NO_CAMERA_FEATURE: "no_camera_feature",
+}
+
+# Reference codes of ΔX (eq. 5).
+REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT = 0, 1, 2, 3
+_REF_CODES = {"none": REF_NONE, "pick": REF_PICK, "place": REF_PLACE, "current": REF_CURRENT}
+# Tool point kinds.
+TOOL_PALM, TOOL_CUP, TOOL_PINCH = 0, 1, 2
+# Finishing rules of the goal judgement.
+FINISH_BOTH, FINISH_ARM, FINISH_HAND, FINISH_EITHER = 0, 1, 2, 3
+_FINISH_CODES = {
+    "both": FINISH_BOTH,
+    "arm": FINISH_ARM,
+    "hand": FINISH_HAND,
+    "either": FINISH_EITHER,
+}
+
+#: Finger index of each finger joint (per finger: spread, flex).
+JOINT_FINGER = np.repeat(np.arange(hg.NUM_FINGERS), hg.FINGER_JOINTS_PER_FINGER)
+
+
+@dataclass
+class ControllerConfig:
+    """Controller constants that are not per phase (loadable from YAML with ``from_data``)."""
+
+    #: Control period [s]: every block's periodic update (the paper: 1 ms target).
+    control_period: float = num(0.001, positive=True, max=0.01)
+    #: eq. (6)'s k_p: pad push-in → force [N/m]. Nominal; scale errors are tolerated (§2.2.1).
+    k_p: float = num(hg.PUSH_STIFFNESS, positive=True)
+    #: eq. (7)'s k_hnd: pad push-in → force [N/m].
+    k_hnd: float = num(hg.PUSH_STIFFNESS, positive=True)
+    #: A cup reads "sealed" at or above this vacuum [kPa] (the station reads ~60 when sealed).
+    vacuum_threshold_kpa: float = num(30.0, positive=True)
+    #: |v_arm| = sqrt(|v_T|² + (rotation_radius·|ω|)²) [m]: how much turning counts as motion.
+    rotation_radius: float = num(0.05, nonnegative=True)
+    #: Damped least squares of x_cmd → joint rates: largest damping λ_max, applied fully at a
+    #: singularity and faded out as the smallest singular value of J rises to ``dls_threshold``.
+    dls_damping: float = num(0.02, positive=True)
+    dls_threshold: float = num(0.05, positive=True)
+    #: Arm joint speed limits [rad/s]; a command beyond them is scaled down as a whole.
+    arm_velocity_limit: list[float] = vec(6, [math.pi] * 6, positive=True)
+    #: Finger joint limits [rad] (per finger: spread, flex) for q_cmd and the finger targets.
+    finger_lower: list[float] = vec(6, [hg.SPREAD_LIMITS[0], hg.FLEX_LIMITS[0]] * hg.NUM_FINGERS)
+    finger_upper: list[float] = vec(6, [hg.SPREAD_LIMITS[1], hg.FLEX_LIMITS[1]] * hg.NUM_FINGERS)
+
+
+def _mask(cups: list[str]) -> np.ndarray:
+    names = hg.cup_names()
+    m = np.zeros(hg.NUM_CUPS, dtype=bool)
+    for c in cups:
+        m[names.index(c)] = True
+    return m
+
+
+def _pose6(values) -> RigidTransform:
+    v = np.asarray(values, dtype=float)
+    return RigidTransform(RollPitchYaw(np.radians(v[3:6])), v[0:3])
+
+
+@dataclass(eq=False)
+class PhaseParameters:
+    """One phase's parameters, ready for the tick. Built by :meth:`from_phase`; read-only."""
+
+    index: int
+    name: str
+    #: Unique per (phase index, hold): blocks detect phase entry by a change of key.
+    key: int
+    #: The "hold still" parameters that follow the end of a task (done or failed).
+    hold: bool
+    r_d: np.ndarray
+    q_d: np.ndarray
+    q_d_current: bool
+    eps_arm: float
+    eps_hnd: float
+    K_fh: np.ndarray
+    K_xa: np.ndarray
+    is_hv: float
+    k_fd: np.ndarray
+    k_ff: np.ndarray
+    i_VFB: float
+    K_cam: np.ndarray
+    f_fng_ref: np.ndarray
+    reference: int
+    #: X_RT* = the phase's offset: the target tool frame T* in the reference frame R.
+    X_RT: RigidTransform
+    tool_kind: int
+    tool_finger: int
+    tool_cup: int
+    #: Weights of the fingertips averaged into the pinch centre (sum 1).
+    pinch_weights: np.ndarray
+    suction: np.ndarray
+    camera_enable: np.ndarray
+    require_vacuum: np.ndarray
+    hold_vacuum: np.ndarray
+    v_max: float
+    w_max: float
+    qdot_max: float
+    min_duration: float
+    settle_time: float
+    timeout: float
+    finish: int
+    # Which terms are active (skip work for zero terms).
+    use_fh: bool = True
+    use_xa: bool = True
+    use_hv: bool = True
+    use_hand_integrals: bool = True
+
+    @classmethod
+    def from_phase(cls, index: int, name: str, phase: Phase) -> "PhaseParameters":
+        K_fh = np.array(phase.K_fh, dtype=float)
+        K_xa = np.array(phase.K_xa, dtype=float)
+        k_fd = np.array(phase.k_fd, dtype=float)
+        k_ff = np.array(phase.k_ff, dtype=float)
+        tool_finger = tool_cup = -1
+        if phase.tool_point == "palm":
+            kind = TOOL_PALM
+        elif phase.tool_point == "pinch_centre":
+            kind = TOOL_PINCH
+        else:
+            kind = TOOL_CUP
+            k = hg.cup_names().index(phase.tool_point)
+            tool_finger, tool_cup = divmod(k, hg.CUPS_PER_FINGER)
+        weights = np.zeros(hg.NUM_FINGERS)
+        weights[[f - 1 for f in phase.pinch_fingers]] = 1.0 / len(phase.pinch_fingers)
+        return cls(
+            index=index,
+            name=name,
+            key=index + 1,
+            hold=False,
+            r_d=np.array(phase.r_d, dtype=float),
+            q_d=np.array(phase.q_d, dtype=float),
+            q_d_current=phase.q_d_reference == "current",
+            eps_arm=float(phase.eps_arm),
+            eps_hnd=float(phase.eps_hnd),
+            K_fh=K_fh,
+            K_xa=K_xa,
+            is_hv=float(phase.is_hv),
+            k_fd=k_fd,
+            k_ff=k_ff,
+            i_VFB=float(phase.i_VFB),
+            K_cam=np.array(phase.K_cam, dtype=float),
+            f_fng_ref=np.array(phase.f_fng_ref, dtype=float),
+            reference=_REF_CODES[phase.reference],
+            X_RT=_pose6(phase.offset),
+            tool_kind=kind,
+            tool_finger=tool_finger,
+            tool_cup=tool_cup,
+            pinch_weights=weights,
+            suction=_mask(phase.suction).astype(float),
+            camera_enable=np.array([float(phase.i_VFB)]),
+            require_vacuum=_mask(phase.require_vacuum),
+            hold_vacuum=_mask(phase.hold_vacuum),
+            v_max=float(phase.v_max),
+            w_max=float(phase.w_max),
+            qdot_max=float(phase.qdot_max),
+            min_duration=float(phase.min_duration),
+            settle_time=float(phase.settle_time),
+            timeout=float(phase.timeout),
+            finish=_FINISH_CODES[phase.finish],
+            use_fh=bool(np.any(K_fh)),
+            use_xa=bool(np.any(K_xa)) and (phase.reference != "none" or phase.i_VFB == 1),
+            use_hv=phase.is_hv == 1,
+            use_hand_integrals=bool(np.any(k_fd) or np.any(k_ff)),
+        )
+
+    def make_hold(self, num_phases: int) -> "PhaseParameters":
+        """What the controller does once the task has ended after this phase (done or failed):
+        the arm stops (x_cmd = 0), the fingers keep their last command (no integrals), the
+        valves stay as they were (a held part is not dropped), the camera is off."""
+        zero6, zero66 = np.zeros(6), np.zeros((6, 6))
+        return replace(
+            self,
+            key=num_phases + 1 + self.index,
+            hold=True,
+            r_d=zero6,
+            K_fh=zero66,
+            K_xa=zero66,
+            is_hv=0.0,
+            k_fd=zero6,
+            k_ff=zero6,
+            i_VFB=0.0,
+            camera_enable=np.zeros(1),
+            reference=REF_NONE,
+            q_d_current=True,
+            use_fh=False,
+            use_xa=False,
+            use_hv=False,
+            use_hand_integrals=False,
+        )
+
+
+def task_parameters(task: Task) -> tuple[list[PhaseParameters], list[PhaseParameters]]:
+    """The running and the hold parameters of every phase of ``task``, in order."""
+    n = len(task.phases)
+    running = [PhaseParameters.from_phase(k, name, ph) for k, (name, ph) in enumerate(task.phases)]
+    return running, [p.make_hold(n) for p in running]

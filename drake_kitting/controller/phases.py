@@ -1,0 +1,332 @@
+"""Control phases and tasks as data (Abe et al. §2.3.1, §2.3.4): typed YAML, checked before use.
+
+A **phase library** (``phases/library.yaml``) names every control phase once; a **task**
+(``phases/tasks/*.yaml``) is an ordered list of phase names from it. Nothing else about a motion
+lives in code: the controller's five blocks are the same for every phase and every part.
+
+Library file::
+
+    defaults:            # optional: merged under every phase (a phase's own keys win)
+      eps_arm: 0.003
+    phases:
+      descend_to_part:   # a phase: the fields of :class:`Phase`
+        reference: pick
+        r_d: [0, 0, -0.05, 0, 0, 0]
+        ...
+
+Task file::
+
+    library: ../library.yaml   # optional, relative to the task file (default phases/library.yaml)
+    phases: [approach_pick, descend_to_part, suck, lift, ...]
+
+Conventions of every 6-vector and 6x6 gain here (and in the whole abstract data layer):
+``[linear; angular]`` = ``[x, y, z, rx, ry, rz]`` in the world frame, in m, m/s, rad, rad/s —
+the ordering of the paper's eq. (6), whose pad normals are 6-vectors with entries 4-6 zero.
+A 6x6 gain (K_fh, K_xa, K_cam) may be written as a scalar (times the identity), a list of 6 (the
+diagonal) or a full 6x6 matrix (list of 6 rows). Per-joint gains (k_fd, k_ff) may be a scalar or
+6 entries in the ``finger_position`` order (per finger: spread, flex).
+
+Errors are :class:`~drake_kitting.errors.InputError` with the field path including the phase,
+e.g. ``phases/library.yaml: phases.descend_to_part.eps_arm: must be > 0, got 0.0``.
+"""
+
+# No ``from __future__ import annotations`` here: Drake's yaml_load_typed needs real types.
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from drake_kitting.config.loading import from_data, num, read_yaml, vec
+from drake_kitting.errors import InputError
+from drake_kitting.paths import PHASES_DIR
+from drake_kitting.station import hand_geometry as hg
+
+DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
+
+REFERENCES = ("none", "pick", "place", "current")
+Q_D_REFERENCES = ("given", "current")
+FINISH_RULES = ("both", "arm", "hand", "either")
+TOOL_POINTS = ("palm", "pinch_centre", *hg.cup_names())
+
+#: Fields holding a 6x6 gain (scalar / diagonal / full matrix accepted).
+GAIN6_FIELDS = ("K_fh", "K_xa", "K_cam")
+#: Fields holding one value per finger joint (scalar or 6 accepted).
+JOINT_FIELDS = ("k_fd", "k_ff")
+#: Fields holding one value per finger (scalar or 3 accepted).
+FINGER_FIELDS = ("f_fng_ref",)
+
+
+def _zeros66() -> list[list[float]]:
+    return [[0.0] * 6 for _ in range(6)]
+
+
+def gain6(**constraints):
+    """A 6x6 gain field (default zero); the YAML may give a scalar, 6 entries or 6x6."""
+    return field(default_factory=_zeros66, metadata={"shape": ((6, 6),), **constraints})
+
+
+def flag(default: int = 0):
+    """A paper flag (is_hv, i_VFB): 0 or 1."""
+    return field(default=default, metadata={"choices": (0, 1)})
+
+
+@dataclass
+class Phase:
+    """One control phase's parameters: the paper's §2.3.4 set, plus what a real phase needs.
+
+    Paper parameters (subscript Φ in eqs. 1, 4, 5):
+
+    * ``r_d``: the arm's target velocity of eq. (1) [m/s, rad/s], world frame.
+    * ``q_d``: finger joint targets of eq. (4) [rad], per finger (spread, flex).
+    * ``eps_arm``, ``eps_hnd``: goal tolerances on |v_arm| [m/s] and |q̇_act| [rad/s] (§2.3.3).
+    * ``K_fh``, ``K_xa``: unit-conversion gains of eq. (1) (f_hnd → velocity, Δx → velocity).
+    * ``is_hv``: 1 = the arm follows the fingertips' motion (last term of eq. 1).
+    * ``k_fd`` (k_fΔ), ``k_ff``: per-joint gains of eq. (4)'s two integrals.
+    * ``i_VFB``: 1 = visual feedback: Δx comes from the camera (eq. 5).
+
+    Our additions (gaps the paper leaves open):
+
+    * ``reference`` / ``offset``: the pose ΔX of eq. (5) aims at: ``pick`` (the given pick pose of
+      the part composed with its grasp frame G, ``config.part.grasp_pose_in_part``), ``place``
+      (the given place pose composed with G: the held part's grasp frame goes where it would
+      be with the part seated), ``current`` (the tool frame measured at phase entry) or ``none``
+      (ΔX = 0). Every reference frame R follows the palm frame's convention (+z along the
+      approach, i.e. down for a hand pointing down). ``offset`` = [x, y, z (m), roll, pitch,
+      yaw (deg)] of the target tool frame in R: ``z: -0.05`` is 5 cm back along the approach
+      (above the target). The tool frame T has the palm's axes, at the tool point.
+    * ``tool_point``: the hand point aligned with the target: a cup's lip centre (a cup name),
+      ``pinch_centre`` (mean fingertip of ``pinch_fingers``) or ``palm`` (palm face centre).
+    * ``q_d_reference``: ``given`` (q_d above) or ``current`` (the finger command in force at
+      phase entry, so the fingers carry on holding without a jump).
+    * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
+      integrand is f_fng_i − f_fng_ref_i (the paper's form is f_fng_ref = 0).
+    * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
+      metres per pixel depend on the camera's distance to the feature.
+    * ``suction``: cups whose valve is open in this phase (``hand_geometry.cup_names()``).
+    * ``require_vacuum``: cups that must read sealed before the phase may finish.
+    * ``hold_vacuum``: cups that must stay sealed (after ``min_duration``): else failure.
+    * ``v_max``, ``w_max``: limits on the tool point's linear [m/s] and angular [rad/s] speed.
+    * ``qdot_max``: limit on each finger joint's commanded rate [rad/s].
+    * ``min_duration``: the phase cannot finish earlier [s] (guard: at entry nothing moves yet).
+    * ``settle_time``: arm/hand must stay within tolerance this long to count as at rest [s].
+    * ``timeout``: the phase fails if not finished by then [s].
+    * ``finish``: ``both`` (arm and hand synchronised, the paper's rule), ``arm`` or ``hand``
+      (only that one must be at rest: independent finishing) or ``either``.
+    """
+
+    description: str = ""
+    # The paper's parameters.
+    r_d: list[float] = vec(6)
+    q_d: list[float] = vec(6)
+    eps_arm: float = num(0.003, positive=True)
+    eps_hnd: float = num(0.02, positive=True)
+    K_fh: list[list[float]] = gain6()
+    K_xa: list[list[float]] = gain6()
+    is_hv: int = flag(0)
+    k_fd: list[float] = vec(6)
+    k_ff: list[float] = vec(6)
+    i_VFB: int = flag(0)
+    # What a real phase needs.
+    reference: str = field(default="none", metadata={"choices": REFERENCES})
+    offset: list[float] = vec(6)
+    tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
+    pinch_fingers: list[int] = field(default_factory=lambda: [1, 2, 3])
+    q_d_reference: str = field(default="given", metadata={"choices": Q_D_REFERENCES})
+    f_fng_ref: list[float] = vec(3)
+    K_cam: list[list[float]] = gain6()
+    suction: list[str] = field(default_factory=list)
+    require_vacuum: list[str] = field(default_factory=list)
+    hold_vacuum: list[str] = field(default_factory=list)
+    v_max: float = num(0.5, positive=True)
+    w_max: float = num(2.0, positive=True)
+    qdot_max: float = num(3.0, positive=True)
+    min_duration: float = num(0.02, nonnegative=True)
+    settle_time: float = num(0.0, nonnegative=True)
+    timeout: float = num(3.0, positive=True)
+    finish: str = field(default="both", metadata={"choices": FINISH_RULES})
+
+
+@dataclass
+class TaskFile:
+    """A task file: the phase library it draws from and its ordered phase names."""
+
+    library: str = ""
+    phases: list[str] = field(default_factory=list)
+
+
+@dataclass
+class Task:
+    """A loaded task: its name, its file, and its phases in order (name, parameters)."""
+
+    name: str
+    phases: list[tuple[str, Phase]]
+    file: str = "<task>"
+
+    @property
+    def phase_names(self) -> list[str]:
+        return [n for n, _ in self.phases]
+
+
+# --------------------------------------------------------------------------------------------
+# Normalisation of the flexible-shape fields before typed loading.
+
+
+def _is_number(x) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def _check_finite(x, file, where):
+    if not math.isfinite(float(x)):
+        raise InputError(file, where, f"must be finite, got {x!r}")
+
+
+def _normalise_gain6(value, file, where):
+    """scalar → k·I, 6 entries → diag, 6x6 → as is; anything else is an InputError."""
+    want = "a scalar, 6 entries (the diagonal) or a 6x6 matrix"
+    if _is_number(value):
+        _check_finite(value, file, where)
+        return [[float(value) if r == c else 0.0 for c in range(6)] for r in range(6)]
+    if isinstance(value, list) and len(value) == 6 and all(_is_number(v) for v in value):
+        for v in value:
+            _check_finite(v, file, where)
+        return [[float(value[r]) if r == c else 0.0 for c in range(6)] for r in range(6)]
+    if (
+        isinstance(value, list)
+        and len(value) == 6
+        and all(isinstance(row, list) and len(row) == 6 for row in value)
+        and all(_is_number(v) for row in value for v in row)
+    ):
+        for row in value:
+            for v in row:
+                _check_finite(v, file, where)
+        return [[float(v) for v in row] for row in value]
+    raise InputError(file, where, f"expected {want}, got {_describe(value)}")
+
+
+def _normalise_per(value, n, file, where):
+    """scalar → n copies; a list passes through (its shape is checked by the typed loader)."""
+    if _is_number(value):
+        _check_finite(value, file, where)
+        return [float(value)] * n
+    return value
+
+
+def _describe(value) -> str:
+    if isinstance(value, list):
+        if value and all(isinstance(v, list) for v in value):
+            lens = sorted({len(v) for v in value})
+            return f"{len(value)} rows of {'/'.join(str(n) for n in lens)} entries"
+        return f"{len(value)} entries"
+    return repr(value)
+
+
+def _normalise_phase_data(data, file, path):
+    if not isinstance(data, dict):
+        raise InputError(file, path, f"expected a mapping, got {type(data).__name__}")
+    out = dict(data)
+    for name in GAIN6_FIELDS:
+        if name in out and out[name] is not None:
+            out[name] = _normalise_gain6(out[name], file, f"{path}.{name}")
+    for name in JOINT_FIELDS:
+        if name in out and out[name] is not None:
+            out[name] = _normalise_per(out[name], 6, file, f"{path}.{name}")
+    for name in FINGER_FIELDS:
+        if name in out and out[name] is not None:
+            out[name] = _normalise_per(out[name], 3, file, f"{path}.{name}")
+    return out
+
+
+def _validate_phase(phase: Phase, file, path) -> None:
+    """Checks across fields, after typed loading."""
+    cups = set(hg.cup_names())
+    for name in ("suction", "require_vacuum", "hold_vacuum"):
+        for k, cup in enumerate(getattr(phase, name)):
+            if cup not in cups:
+                raise InputError(
+                    file, f"{path}.{name}[{k}]", f"unknown cup {cup!r} (known: {sorted(cups)})"
+                )
+    fingers = phase.pinch_fingers
+    if not fingers or len(set(fingers)) != len(fingers):
+        raise InputError(file, f"{path}.pinch_fingers", "must list distinct fingers")
+    for k, f in enumerate(fingers):
+        if f not in (1, 2, 3):
+            raise InputError(file, f"{path}.pinch_fingers[{k}]", f"must be 1, 2 or 3, got {f!r}")
+    if phase.timeout <= phase.min_duration:
+        raise InputError(
+            file,
+            f"{path}.timeout",
+            f"must be greater than min_duration ({phase.min_duration}), got {phase.timeout}",
+        )
+
+
+def phase_from_data(data, file, path: str, defaults: dict | None = None) -> Phase:
+    """One phase from parsed YAML (``defaults`` merged under it), fully checked."""
+    merged = dict(defaults or {})
+    if isinstance(data, dict):
+        merged.update(data)
+    elif data is not None:
+        raise InputError(file, path, f"expected a mapping, got {type(data).__name__}")
+    merged = _normalise_phase_data(merged, file, path)
+    phase = from_data(merged, Phase, file, path)
+    _validate_phase(phase, file, path)
+    return phase
+
+
+def load_phase_library(path: str | Path = DEFAULT_LIBRARY) -> dict[str, Phase]:
+    """Load a phase library file: ``{phase name: Phase}``, in file order."""
+    path = Path(path)
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError(path, None, "expected a mapping with a 'phases' key")
+    for key in data:
+        if key not in ("defaults", "phases"):
+            raise InputError(path, str(key), "unknown key (known: defaults, phases)")
+    defaults = data.get("defaults") or {}
+    if not isinstance(defaults, dict):
+        raise InputError(path, "defaults", f"expected a mapping, got {type(defaults).__name__}")
+    # Check the defaults on their own, so that an error there is reported there.
+    phase_from_data(defaults, path, "defaults")
+    phases = data.get("phases")
+    if not isinstance(phases, dict) or not phases:
+        raise InputError(path, "phases", "expected a non-empty mapping of phase name → phase")
+    library: dict[str, Phase] = {}
+    for name, body in phases.items():
+        if not isinstance(name, str) or not name.isidentifier():
+            raise InputError(path, f"phases.{name}", "a phase name must be an identifier")
+        library[name] = phase_from_data(body, path, f"phases.{name}", defaults)
+    return library
+
+
+def load_task(path: str | Path, library: dict[str, Phase] | None = None) -> Task:
+    """Load a task file; its phases are looked up in ``library`` or in the file it names."""
+    path = Path(path)
+    data = read_yaml(path)
+    spec = from_data(data, TaskFile, path)
+    if library is None:
+        lib_path = (path.parent / spec.library) if spec.library else DEFAULT_LIBRARY
+        library = load_phase_library(lib_path)
+        lib_name = str(lib_path)
+    else:
+        lib_name = "the given library"
+    if not spec.phases:
+        raise InputError(path, "phases", "a task needs at least one phase")
+    phases = []
+    for k, name in enumerate(spec.phases):
+        if name not in library:
+            raise InputError(
+                path,
+                f"phases[{k}]",
+                f"unknown phase {name!r} (not in {lib_name}; known: {', '.join(library)})",
+            )
+        phases.append((name, copy.deepcopy(library[name])))
+    return Task(name=path.stem, phases=phases, file=str(path))
+
+
+def make_task(name: str, phases: list[tuple[str, Phase]]) -> Task:
+    """A task built in code (tests, benchmarks); the phases are checked like loaded ones."""
+    checked = []
+    for phase_name, phase in phases:
+        data = dataclasses.asdict(phase)
+        checked.append((phase_name, phase_from_data(data, f"<{name}>", f"phases.{phase_name}")))
+    return Task(name=name, phases=checked, file=f"<{name}>")

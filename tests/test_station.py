@@ -1,0 +1,345 @@
+"""System-level checks of the station (issue 2): measured physics, not mocks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.geometry import Meshcat
+from pydrake.systems.analysis import Simulator
+
+from drake_kitting.config.part import load_part
+from drake_kitting.errors import InputError
+from drake_kitting.station import hand_geometry as hg
+from drake_kitting.station.build import fix_default_inputs, make_station
+from drake_kitting.station.scenario import (
+    PartPlacement,
+    load_scenario,
+    pose6,
+    scenario_from_dict,
+)
+from station_rig import build_rig
+
+F3_LARGE = hg.cup_names().index("finger_3_cup_large")
+F3_SMALL = hg.cup_names().index("finger_3_cup_small")
+
+
+def _valve(k):
+    v = np.zeros(6)
+    v[k] = 1.0
+    return v
+
+
+def _scenario(part="resin_case_10cm", **changes):
+    s = load_scenario()
+    s = s.replace(parts=[PartPlacement(part=part, pose=[0.0] * 6)], **changes)
+    return s
+
+
+def _grasp_world(s, part):
+    spec = load_part(part)
+    return pose6(s.pick_surface_pose).multiply(np.asarray(spec.grasp_point)), spec
+
+
+def _monitor(rig, frame):
+    """Record (t, part position, lip position, part rotation) at every step."""
+    log = []
+
+    def record(context):
+        X = rig.part_pose()
+        log.append(
+            (
+                context.get_time(),
+                X.translation().copy(),
+                rig.frame_pose(frame).translation().copy(),
+                X.rotation().matrix().copy(),
+            )
+        )
+
+    rig.simulator.set_monitor(lambda c: (record(c), None)[1])
+    return log
+
+
+def test_large_cup_lifts_holds_1g_and_releases_the_case():
+    s = _scenario("resin_case_10cm")
+    grasp, spec = _grasp_world(s, "resin_case_10cm")
+    lift, side = 0.10, 0.10
+    # Lateral move: one rest-to-rest cubic of 0.10 m in T s; peak acceleration 6 d / T² ≈ 1 g.
+    T = math.sqrt(6 * side / 9.81)
+    times = [0.0, 0.4, 0.7, 1.2, 1.4, 1.4 + T, 2.3]
+    up = grasp + [0, 0, lift]
+    positions = [
+        grasp + [0, 0, 0.008],
+        grasp - [0, 0, 0.002],
+        grasp - [0, 0, 0.002],
+        up,
+        up,
+        up + [0, side, 0],
+        up + [0, side, 0],
+    ]
+    t_off = 2.0
+    frame = "finger_3_cup_large_lip"
+    rig = build_rig(
+        s,
+        frame,
+        times,
+        positions,
+        suction=((0.0, np.zeros(6)), (0.35, _valve(F3_LARGE)), (t_off, np.zeros(6))),
+    )
+    log = _monitor(rig, frame)
+    z0 = rig.part_pose().translation()[2]
+    rig.advance(1.35)
+    assert rig.part_pose().translation()[2] - z0 > lift - 0.01, "the cup did not lift the case"
+    p_held = [rec for rec in log if abs(rec[0] - 1.35) < 1e-6][0]
+    offset_held = p_held[1] - p_held[2]
+    rig.advance(t_off)
+    # Through the lateral move the case stays on the cup.
+    during = [rec for rec in log if 1.35 <= rec[0] <= t_off]
+    slip = max(np.linalg.norm((r[1] - r[2]) - offset_held) for r in during)
+    assert slip < 0.005, f"case moved {1000 * slip:.1f} mm on the cup under 1 g"
+    assert rig.port("suction_pressure")[F3_LARGE] > 50.0
+    # The case really was accelerated at about 1 g (second difference of its position).
+    t = np.array([r[0] for r in during])
+    y = np.array([r[1][1] for r in during])
+    dt = np.diff(t).mean()
+    accel = np.abs(np.convolve(y, [1, -2, 1], "valid")) / dt**2
+    accel = np.convolve(accel, np.ones(15) / 15, "valid")  # 15 ms moving average
+    assert accel.max() > 0.9 * 9.81, f"peak lateral acceleration only {accel.max():.1f} m/s²"
+    # After the valve closes the cup lets go within 100 ms.
+    rig.advance(t_off + 0.2)
+    after = [r for r in log if r[0] > t_off]
+    released = [r[0] for r in after if np.linalg.norm((r[1] - r[2]) - offset_held) > 0.002]
+    assert released, "the case never left the cup"
+    assert released[0] - t_off < 0.100, f"let go after {1000 * (released[0] - t_off):.0f} ms"
+    del spec
+
+
+def test_cup_beyond_its_capture_band_exerts_no_force_and_within_it_does():
+    s = _scenario("resin_case_10cm")
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
+    frame = "finger_3_cup_large_lip"
+    band = s.suction.capture_gap
+    results = {}
+    for gap in (band + 0.002, band - 0.0015):
+        p = grasp + [0, 0, gap]
+        rig = build_rig(s, frame, [0.0, 1.0], [p, p], suction=((0.0, _valve(F3_LARGE)),))
+        z0 = rig.part_pose().translation()[2]
+        rig.advance(0.4)
+        results[gap] = (
+            rig.part_pose().translation()[2] - z0,
+            rig.port("suction_pressure")[F3_LARGE],
+        )
+    far, near = results[band + 0.002], results[band - 0.0015]
+    assert abs(far[0]) < 1e-5 and far[1] < 0.05, f"force beyond the capture band: {far}"
+    assert near[0] > 0.001 and near[1] > 5.0, f"no pull within the capture band: {near}"
+
+
+def test_small_cup_holds_off_centre_part_and_settles(record_property):
+    part = "resin_part_1cm"
+    s = _scenario(part)
+    grasp, spec = _grasp_world(s, part)
+    com = np.asarray(spec.com if spec.com is not None else [0, 0, 0])
+    assert abs(spec.grasp_point[0] - com[0]) > 0.005, "the part's suction spot is not off its COM"
+    frame = "finger_3_cup_small_lip"
+    up = grasp + [0, 0, 0.05]
+    rig = build_rig(
+        s,
+        frame,
+        [0.0, 0.4, 0.7, 1.1, 2.2],
+        [grasp + [0, 0, 0.006], grasp - [0, 0, 0.0015], grasp - [0, 0, 0.0015], up, up],
+        suction=((0.0, np.zeros(6)), (0.3, _valve(F3_SMALL))),
+    )
+    log = _monitor(rig, frame)
+    rig.advance(2.2)
+    assert rig.part_pose().translation()[2] > 0.04, "the small cup dropped the part"
+    tilt = [math.degrees(math.acos(min(1.0, r[3][2, 2]))) for r in log if r[0] > 1.5]
+    final = tilt[-1]
+    record_property("settled_tilt_deg", final)
+    print(f"1 cm part settles at {final:.2f} deg tilt on the small cup")
+    assert max(tilt[-300:]) - min(tilt[-300:]) < 0.2, "the part is still swinging"
+    assert final < 30.0
+
+
+def test_pad_push_in_grows_monotonically_with_force():
+    s = _scenario("resin_case_10cm")
+    # Press the tip-side cup on the bare belt, away from the part.
+    surface = pose6(s.pick_surface_pose).multiply(np.array([0.0, 0.12, 0.0]))
+    frame = "finger_3_cup_large_lip"
+    depths = [0.0005, 0.001, 0.002, 0.003, 0.004]
+    times, positions = [0.0, 0.3], [surface + [0, 0, 0.004], surface + [0, 0, 0.004]]
+    for k, d in enumerate(depths):
+        times += [0.5 + 0.5 * k, 0.8 + 0.5 * k]
+        positions += [surface - [0, 0, d], surface - [0, 0, d]]
+    rig = build_rig(s, frame, times, positions)
+    plant = rig.station.plant
+    cup_body = plant.GetBodyByName("finger_3_cup_large").index()
+    push, force = [], []
+    for k in range(len(depths)):
+        rig.advance(0.8 + 0.5 * k)
+        push.append(rig.port("pad_readings")[3 * F3_LARGE])
+        cr = rig.port("contact_results")
+        f = 0.0
+        for i in range(cr.num_hydroelastic_contacts()):
+            info = cr.hydroelastic_contact_info(i)
+            f += abs(info.F_Ac_W().translational()[2])
+        for i in range(cr.num_point_pair_contacts()):
+            info = cr.point_pair_contact_info(i)
+            if cup_body in (info.bodyA_index(), info.bodyB_index()):
+                f += abs(info.contact_force()[2])
+        force.append(f)
+    print("force N", np.round(force, 3), "push-in mm", np.round(1000 * np.array(push), 3))
+    assert all(np.diff(force) > 0), f"contact force not increasing: {force}"
+    assert all(np.diff(push) > 0), f"push-in not increasing with force: {push}"
+    assert push[0] > 0
+
+
+@pytest.mark.parametrize("axis", ["roll", "pitch"])
+def test_pad_tilt_on_a_1p5_degree_slope(axis):
+    angle = 1.5
+    pose = [
+        0.50,
+        -0.25,
+        0.0,
+        angle if axis == "roll" else 0.0,
+        angle if axis == "pitch" else 0.0,
+        0.0,
+    ]
+    s = _scenario("resin_case_10cm", pick_surface_pose=pose)
+    X_WS = pose6(pose)
+    surface = X_WS.multiply(np.array([0.0, 0.12, 0.0]))
+    frame = "finger_3_cup_large_lip"
+    rig = build_rig(
+        s,
+        frame,
+        [0.0, 0.3, 0.8, 1.3],
+        [
+            surface + [0, 0, 0.004],
+            surface + [0, 0, 0.004],
+            surface - [0, 0, 0.003],
+            surface - [0, 0, 0.003],
+        ],
+    )
+    rig.advance(1.3)
+    r = rig.port("pad_readings")[3 * F3_LARGE : 3 * F3_LARGE + 3]
+    # Expected: the tilts that turn the undeflected lip normal onto the surface's inward normal.
+    R_WC = rig.frame_pose(frame).rotation()  # deflected lip; undeflected is the commanded DOWN
+    from station_rig import DOWN
+
+    d = DOWN.inverse().multiply(-X_WS.rotation().col(2))
+    expected = np.array([math.atan2(-d[1], d[2]), math.asin(d[0])])
+    print(axis, "tilt readings (deg)", np.degrees(r[1:]), "expected", np.degrees(expected))
+    big = int(np.argmax(np.abs(expected)))
+    assert np.sign(r[1 + big]) == np.sign(expected[big])
+    assert abs(r[1 + big] - expected[big]) < 0.2 * abs(expected[big])
+    assert abs(r[2 - big]) < 0.2 * abs(expected[big])
+    del R_WC
+
+
+def test_palm_camera_centroid_moves_as_intrinsics_predict():
+    from drake_kitting.station.camera import camera_info
+    from drake_kitting.station.vision import FeatureSpec, extract_features
+
+    s = _scenario("resin_case_10cm")
+    spec = load_part("resin_case_10cm")
+    height = 0.12
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
+    centroids = []
+    for dy in (0.0, 0.005):
+        s2 = s.replace(parts=[PartPlacement(part="resin_case_10cm", pose=[0, dy, 0, 0, 0, 0])])
+        cam = grasp + [0, 0, height]
+        rig = build_rig(s2, "palm_camera", [0.0, 1.0], [cam, cam], camera_on=True, with_camera=True)
+        rig.advance(0.1)
+        image = rig.port("camera_image").data
+        vf = spec.visual_feature
+        f = extract_features(
+            image,
+            FeatureSpec(
+                kind=vf.kind,
+                color_rgb=list(vf.color_rgb),
+                tolerance=vf.tolerance,
+                min_area_px=200.0,
+                max_area_px=60000.0,
+            ),
+        )
+        assert f.valid
+        assert rig.port("camera_frame_count")[0] >= 1
+        centroids.append(np.array(f.centroid_px))
+        depth = rig.frame_pose("palm_camera").translation()[2] - grasp[2]
+    info = camera_info(s.camera)
+    predicted = info.focal_y() * 0.005 / depth
+    moved = np.linalg.norm(centroids[1] - centroids[0])
+    assert abs(moved - predicted) < 0.1 * predicted, (moved, predicted)
+
+
+def test_camera_renders_only_when_enabled():
+    s = _scenario("resin_case_10cm")
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
+    cam = grasp + [0, 0, 0.12]
+    rig = build_rig(s, "palm_camera", [0.0, 1.0], [cam, cam], camera_on=False, with_camera=True)
+    rig.advance(0.2)
+    assert rig.port("camera_frame_count")[0] == 0
+
+
+def test_everything_at_rest_for_two_seconds_does_not_drift():
+    s = load_scenario()
+    station = make_station(s, camera=False)
+    sim = Simulator(station.diagram)
+    ctx = sim.get_mutable_context()
+    fix_default_inputs(station, ctx)
+    plant = station.plant
+    pc = plant.GetMyContextFromRoot(ctx)
+    tool = plant.GetFrameByName("palm", plant.GetModelInstanceByName("hand"))
+    sim.AdvanceTo(0.05)  # settle contact
+    part0 = station.part_pose(ctx).translation().copy()
+    tool0 = plant.CalcRelativeTransform(pc, plant.world_frame(), tool).translation().copy()
+    sim.AdvanceTo(2.05)
+    assert np.all(np.isfinite(plant.GetPositionsAndVelocities(pc)))
+    part_drift = np.linalg.norm(station.part_pose(ctx).translation() - part0)
+    tool_drift = np.linalg.norm(
+        plant.CalcRelativeTransform(pc, plant.world_frame(), tool).translation() - tool0
+    )
+    assert part_drift < 1e-4, f"part drifted {1e3 * part_drift:.3f} mm"
+    assert tool_drift < 1e-4, f"hand drifted {1e3 * tool_drift:.3f} mm"
+
+
+def test_station_builds_with_and_without_meshcat_and_writes_graphviz(tmp_path):
+    s = load_scenario()
+    plain = make_station(s)
+    meshcat = Meshcat()
+    shown = make_station(s, meshcat=meshcat)
+    for st in (plain, shown):
+        ctx = st.diagram.CreateDefaultContext()
+        st.diagram.ForcedPublish(ctx)
+    dot = plain.diagram.GetGraphvizString(max_depth=2)
+    out = tmp_path / "station.dot"
+    out.write_text(dot)
+    assert "suction_cups" in dot and "pad_sensors" in dot and "arm_driver" in dot
+    for port in ("arm_position", "pad_readings", "suction_pressure", "camera_image"):
+        assert plain.diagram.HasOutputPort(port)
+    assert out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        ({"time_step": 0.001, "bogus": 1}, "bogus"),
+        ({"pick_surface_pose": [0.5, 0.0, 0.0]}, "pick_surface_pose"),
+        ({"suction": {"vacuum_kpa": float("nan")}}, "suction.vacuum_kpa"),
+        ({"suction": {"tau_build": -1.0}}, "suction.tau_build"),
+        ({"parts": [{"part": "no_such_part"}]}, "parts[0].part"),
+        ({"camera": {"rate_hz": "fast"}}, "camera.rate_hz"),
+    ],
+)
+def test_bad_scenario_is_rejected_with_file_and_field(data, field):
+    with pytest.raises(InputError) as err:
+        scenario_from_dict(data, "bad.yaml")
+    msg = str(err.value)
+    assert msg.startswith("bad.yaml: ") and f" {field}" in msg and "\n" not in msg, msg
+
+
+def test_bad_scenario_file_is_rejected_before_simulation(tmp_path):
+    p = tmp_path / "scenario.yaml"
+    p.write_text("time_step: 0.001\narm:\n  velocity_limit: [1, 2]\n")
+    with pytest.raises(InputError, match=r"scenario.yaml: arm.velocity_limit: expected shape 6"):
+        load_scenario(p)
