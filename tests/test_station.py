@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
+from drake_kitting.station.rig import build_rig
 
 from drake_kitting.config.part import load_part
 from drake_kitting.errors import InputError
@@ -19,7 +20,6 @@ from drake_kitting.station.scenario import (
     pose6,
     scenario_from_dict,
 )
-from station_rig import build_rig
 
 F3_LARGE = hg.cup_names().index("finger_3_cup_large")
 F3_SMALL = hg.cup_names().index("finger_3_cup_small")
@@ -224,7 +224,7 @@ def test_pad_tilt_on_a_1p5_degree_slope(axis):
     r = rig.port("pad_readings")[3 * F3_LARGE : 3 * F3_LARGE + 3]
     # Expected: the tilts that turn the undeflected lip normal onto the surface's inward normal.
     R_WC = rig.frame_pose(frame).rotation()  # deflected lip; undeflected is the commanded DOWN
-    from station_rig import DOWN
+    from drake_kitting.station.rig import DOWN
 
     d = DOWN.inverse().multiply(-X_WS.rotation().col(2))
     expected = np.array([math.atan2(-d[1], d[2]), math.asin(d[0])])

@@ -70,6 +70,9 @@ ARM_URL = "package://drake_kitting/ur5e/ur5e.sdf"
 HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"
 CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
 FIXTURE_URL = "package://drake_kitting/scene/place_fixture.sdf"
+TABLE_URL = "package://drake_kitting/scene/table.sdf"
+#: The table top's height in world (under the conveyor and the fixture).
+TABLE_Z = -0.05
 
 
 @dataclass
@@ -148,6 +151,12 @@ def make_station(
     (hand,) = parser.AddModels(url=HAND_URL)
     (conveyor,) = parser.AddModels(url=CONVEYOR_URL)
     (fixture,) = parser.AddModels(url=FIXTURE_URL)
+    (table,) = parser.AddModels(url=TABLE_URL)
+    plant.WeldFrames(
+        plant.world_frame(),
+        plant.GetFrameByName("table_top", table),
+        RigidTransform([0.3, 0.0, TABLE_Z]),
+    )
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", arm))
     plant.WeldFrames(plant.GetFrameByName("tool0", arm), plant.GetFrameByName("palm_mount", hand))
     plant.WeldFrames(

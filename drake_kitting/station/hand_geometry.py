@@ -28,8 +28,9 @@ Frames
 * Each cup rides on a 3-DOF compliant mount: ``finger_i_cup_j_push`` (prismatic along ``-z_C``, so a
   positive value means pushed in), then ``..._tilt_x`` (revolute about ``x_C``), then
   ``..._tilt_y`` (revolute about ``y_C``); both tilt axes pass through the lip centre (a remote
-  centre of compliance, as a bellows cup tilts about its lip), so tilting does not slide the lip. These are PD-controlled actuators held at zero, which
-  the discrete SAP solver treats implicitly (stable at 1 ms with gram-scale pad bodies).
+  centre of compliance, as a bellows cup tilts about its lip), so tilting does not slide the lip.
+  These are PD-controlled actuators held at zero, which the discrete SAP solver treats
+  implicitly (stable at 1 ms with gram-scale pad bodies).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""A test rig around the station: a scripted motion of a hand frame, logging, simulation."""
+"""A scripted rig around the station (tests, benchmark, demo): a hand frame moved through timed
+waypoints, valve and finger schedules, logging. Not the paper's controller: see ``controller``."""
 
 from __future__ import annotations
 
@@ -63,7 +64,7 @@ def build_rig(
     times,
     positions,
     rotation: RotationMatrix = DOWN,
-    suction=((0.0, np.zeros(6)),),
+    suction=((0.0, (0.0,) * 6),),
     fingers=None,
     camera_on: bool = False,
     with_camera: bool = False,
