@@ -57,19 +57,19 @@ _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
 
 
-def rotation_vector(R: np.ndarray) -> np.ndarray:
-    """θ·k of a rotation matrix (3x3 array): the axis-angle vector, |θ| ≤ π."""
-    tr = R[0, 0] + R[1, 1] + R[2, 2]
-    c = max(-1.0, min(1.0, 0.5 * (tr - 1.0)))
-    wx, wy, wz = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+def rotation_vector(R: np.ndarray) -> list[float]:
+    """θ·k of a rotation matrix (3x3 array): the axis-angle vector, 0 ≤ θ ≤ π."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    wx, wy, wz = r21 - r12, r02 - r20, r10 - r01
     theta = math.acos(c)
     if theta < 1e-7:
-        return np.array([0.5 * wx, 0.5 * wy, 0.5 * wz])
+        return [0.5 * wx, 0.5 * wy, 0.5 * wz]
     if theta > math.pi - 1e-4:  # sin θ → 0: take the axis from Drake's robust conversion
         aa = RotationMatrix(R).ToAngleAxis()
-        return aa.angle() * aa.axis()
-    s = theta / (2.0 * math.sin(theta))
-    return np.array([s * wx, s * wy, s * wz])
+        return (aa.angle() * aa.axis()).tolist()
+    k = theta / (2.0 * math.sin(theta))
+    return [k * wx, k * wy, k * wz]
 
 
 class _Data:
@@ -86,9 +86,13 @@ class _Data:
         self.sealed = np.zeros(hg.NUM_CUPS)
         self.camera_valid = np.zeros(1)
         self.p_PT = np.zeros(3)
+        self.p_WT = np.zeros(3)
+        self.jacobian = np.zeros(36)
         self.X_WP = RigidTransform()
-        self.X_WT = RigidTransform()
         self.target = np.zeros(13)  # [key, R_WT* (9, row-major), p_WT* (3)]
+
+    def tool_pose(self) -> RigidTransform:
+        return RigidTransform(self.X_WP.rotation(), self.p_WT)
 
 
 class Abstraction(LeafSystem):
@@ -102,9 +106,13 @@ class Abstraction(LeafSystem):
 
     Output ports: delta_x (6), pose_error (6), f_hnd (6), delta_f_fng (3), f_fng (3),
     q_act (6), v_arm_norm (1), qdot_act_norm (1), hand_pose, tool_pose (abstract
-    RigidTransform), tool_point (3), suction_sealed (6), camera_valid (1).
+    RigidTransform X_WP, X_WT), tool_point (3: p_PT), tool_jacobian (36: the 6x6 arm
+    Jacobian of the tool point, rows [v; ω] in world, row-major; for the twist converter),
+    suction_sealed (6), camera_valid (1).
 
     Discrete state: the target tool pose latched at phase entry (updated every control period).
+    The camera features are read only in vision phases and the suction pressure only in phases
+    that check the vacuum (otherwise ``camera_valid`` / ``suction_sealed`` read 0).
     """
 
     def __init__(
@@ -117,7 +125,7 @@ class Abstraction(LeafSystem):
         self._model = robot_model or RobotModel()
         self._fingers = FingerKinematics()
         c = self._config
-        self._k_p = float(c.k_p)
+        self._k_p_mean = float(c.k_p) / hg.NUM_CUPS
         self._k_hnd = float(c.k_hnd)
         self._rho2 = float(c.rotation_radius) ** 2
         self._vacuum = float(c.vacuum_threshold_kpa)
@@ -143,18 +151,13 @@ class Abstraction(LeafSystem):
             {self.all_input_ports_ticket(), self.xd_ticket()},
         )
         deps = {self._cache.ticket()}
+        cache = self._cache
 
         def vector_output(name, size, attr):
             def calc(context, output):
-                output.SetFromVector(getattr(self._cache.Eval(context), attr))
+                output.SetFromVector(getattr(cache.Eval(context), attr))
 
             self.DeclareVectorOutputPort(name, size, calc, deps)
-
-        def pose_output(name, attr):
-            def calc(context, output):
-                output.set_value(getattr(self._cache.Eval(context), attr))
-
-            self.DeclareAbstractOutputPort(name, lambda: Value(RigidTransform()), calc, deps)
 
         vector_output("delta_x", 6, "delta_x")
         vector_output("pose_error", 6, "pose_error")
@@ -169,9 +172,20 @@ class Abstraction(LeafSystem):
         )
         vector_output("v_arm_norm", 1, "v_arm_norm")
         vector_output("qdot_act_norm", 1, "qdot_act_norm")
-        pose_output("hand_pose", "X_WP")
-        pose_output("tool_pose", "X_WT")
+        self.DeclareAbstractOutputPort(
+            "hand_pose",
+            lambda: Value(RigidTransform()),
+            lambda context, output: output.set_value(cache.Eval(context).X_WP),
+            deps,
+        )
+        self.DeclareAbstractOutputPort(
+            "tool_pose",
+            lambda: Value(RigidTransform()),
+            lambda context, output: output.set_value(cache.Eval(context).tool_pose()),
+            deps,
+        )
         vector_output("tool_point", 3, "p_PT")
+        vector_output("tool_jacobian", 36, "jacobian")
         vector_output("suction_sealed", hg.NUM_CUPS, "sealed")
         vector_output("camera_valid", 1, "camera_valid")
 
@@ -191,85 +205,88 @@ class Abstraction(LeafSystem):
     def _compute(self, context, value) -> None:
         d = value.get_mutable_value()
         p = self._params.Eval(context)
-        model, fingers = self._model, self._fingers
+        model, fk = self._model, self._fingers
 
-        # Kinematics: palm by FK, fingers in closed form, the phase's tool point.
+        # Kinematics: the palm by FK, the fingers in closed form, the phase's tool point.
         model.set_arm_positions(self._arm_q.Eval(context))
         X_WP = model.palm_pose()
         d.X_WP = X_WP
         R_WP = X_WP.rotation().matrix()
-        q_f = self._finger_q.Eval(context)
-        fingers.update(q_f)
+        fk.update(self._finger_q.Eval(context))
         if p.tool_kind == TOOL_CUP:
-            d.p_PT = fingers.cup_lip(p.tool_finger, p.tool_cup)
+            d.p_PT[:] = fk.cup_lip(p.tool_finger, p.tool_cup)
         elif p.tool_kind == TOOL_PINCH:
-            d.p_PT = p.pinch_weights @ fingers.tip
+            d.p_PT[:] = fk.pinch_centre(p.pinch_weights_list)
         else:
-            d.p_PT = np.zeros(3)
-        p_WT = X_WP.translation() + R_WP @ d.p_PT
-        d.X_WT = RigidTransform(X_WP.rotation(), p_WT)
+            d.p_PT[:] = 0.0
+        d.p_WT = X_WP.translation() + R_WP @ d.p_PT
 
         # Δx, eq. (5).
-        self._pose_error(context, p, d, R_WP, p_WT)
+        self._pose_error(context, p, d, R_WP)
         if p.i_VFB:
-            cam = self._camera.Eval(context)
+            cam = self._camera.Eval(context).tolist()
             valid = cam[0] > 0.5
             d.camera_valid[0] = 1.0 if valid else 0.0
+            dcam = np.zeros(6)
             if valid:
-                dcam = np.zeros(6)
                 dcam[0:3] = R_WP[:, 0] * cam[1] + R_WP[:, 1] * cam[2]  # R_WP [du, dv, 0]
                 dcam[3:6] = R_WP[:, 2] * cam[3]  # R_WP [0, 0, dyaw]
-                vfb = p.K_cam @ dcam
-            else:
-                vfb = np.zeros(6)
-            d.delta_x = (1.0 - p.i_VFB) * d.pose_error + p.i_VFB * vfb
+                dcam = p.K_cam @ dcam
+            d.delta_x = (1.0 - p.i_VFB) * d.pose_error + p.i_VFB * dcam
         else:
             d.camera_valid[0] = 0.0
             d.delta_x = d.pose_error
 
-        # Pads: push-in per cup, per finger (large = tip side, small = root side).
-        push = self._pads.Eval(context)[0 :: hg.READINGS_PER_CUP]
+        # Pads: push-in per cup (cups per finger: large = tip side, small = root side).
+        push = self._pads.Eval(context)[0 :: hg.READINGS_PER_CUP].tolist()
         tip_side, root_side = push[0::2], push[1::2]
-        per_finger = tip_side + root_side
-        # f_hnd, eq. (6): n_i = -x_F (into the pad), both cups of a finger share it.
-        f_P = -(per_finger @ fingers.x_f)
-        d.f_hnd[0:3] = (self._k_p / hg.NUM_CUPS) * (R_WP @ f_P)
+        per_finger = [a + b for a, b in zip(tip_side, root_side, strict=True)]
+        # f_hnd, eq. (6): n = -x_F (into the pad); both cups of a finger share it.
+        f_P = np.array(fk.pad_force_direction(per_finger))
+        d.f_hnd[0:3] = R_WP @ f_P
+        d.f_hnd[0:3] *= self._k_p_mean
         # f_fng_i: finger i's pad push-in.
-        d.f_fng = per_finger
-        # Δf_fng, eq. (7).
-        gate = abs(float(np.mean(tip_side - root_side)))
-        dx_hnd = fingers.fingertips(self._q_cmd.Eval(context)) - fingers.tip
-        d.delta_f_fng = (self._k_hnd * gate) * np.einsum("ij,ij->i", fingers.h, dx_hnd)
+        d.f_fng[:] = per_finger
+        # Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|.
+        gate = self._k_hnd * abs(sum(tip_side) - sum(root_side)) / _NF
+        if gate > 0.0:
+            hdx = fk.h_dot_tip_error(self._q_cmd.Eval(context))
+            d.delta_f_fng[:] = [gate * v for v in hdx]
+        else:
+            d.delta_f_fng[:] = 0.0
 
         # |v_arm| from the arm Jacobian at the tool point; |q̇_act|.
-        V = model.point_jacobian(d.p_PT) @ self._arm_v.Eval(context)
-        d.v_arm_norm[0] = math.sqrt(V[0:3] @ V[0:3] + self._rho2 * (V[3:6] @ V[3:6]))
-        d.qdot_act_norm[0] = float(np.mean(np.abs(self._finger_v.Eval(context))))
-        d.sealed = (self._pressure.Eval(context) >= self._vacuum).astype(float)
+        J = model.point_jacobian(d.p_PT)
+        d.jacobian[:] = J.reshape(36)
+        vx, vy, vz, wx, wy, wz = (J @ self._arm_v.Eval(context)).tolist()
+        d.v_arm_norm[0] = math.sqrt(
+            vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz)
+        )
+        d.qdot_act_norm[0] = np.abs(self._finger_v.Eval(context)).sum() / _NJ
+        if p.use_vacuum:
+            d.sealed = (self._pressure.Eval(context) >= self._vacuum).astype(float)
+        else:
+            d.sealed[:] = 0.0
 
-    def _pose_error(self, context, p, d, R_WP, p_WT) -> None:
+    def _pose_error(self, context, p, d, R_WP) -> None:
         """ΔX of eq. (5) into d.pose_error; d.target gets the target (latched at phase entry)."""
         if p.reference == REF_NONE:
-            d.pose_error = np.zeros(6)
+            d.pose_error[:] = 0.0
             d.target[0] = p.key
             return
         latched = context.get_discrete_state(self._s_target).get_value()
         if latched[0] == p.key:
-            d.target = latched.copy()
+            d.target[:] = latched
         else:  # phase entry: read the reference now
             if p.reference == REF_CURRENT:
-                X_WR = d.X_WT
+                X_WR = d.tool_pose()
             else:
                 given = self._pick if p.reference == REF_PICK else self._place
                 X_WR = given.Eval(context) @ self._grasp.Eval(context)
             X_target = X_WR @ p.X_RT
-            t = np.empty(13)
-            t[0] = p.key
-            t[1:10] = X_target.rotation().matrix().reshape(9)
-            t[10:13] = X_target.translation()
-            d.target = t
-        R_target = d.target[1:10].reshape(3, 3)
-        e = np.empty(6)
-        e[0:3] = d.target[10:13] - p_WT
-        e[3:6] = rotation_vector(R_target @ R_WP.T)
-        d.pose_error = e
+            d.target[0] = p.key
+            d.target[1:10] = X_target.rotation().matrix().reshape(9)
+            d.target[10:13] = X_target.translation()
+        e = d.pose_error
+        e[0:3] = d.target[10:13] - d.p_WT
+        e[3:6] = rotation_vector(d.target[1:10].reshape(3, 3) @ R_WP.T)

@@ -1,9 +1,8 @@
-"""The three fingers' kinematics for the control tick: all fingers at once, closed form.
+"""The three fingers' kinematics for the control tick: closed form, in plain floats.
 
 The same kinematics as ``station/hand_geometry.py`` (whose frames this module uses; the tests
-check the two agree), written for the 1 ms tick: one call computes every finger's axes, fingertip,
-cup lip points and fingertip Jacobian J(q_i) of eq. (1) from the six finger angles, with a
-handful of NumPy operations instead of dozens of small matrix products.
+check the two agree), written for the 1 ms tick: a few ``math`` calls per finger instead of
+dozens of small NumPy matrix products (each of which costs about a microsecond).
 
 With φ_i = azimuth_i + π + s_i·spread_i (the direction from finger i's hinge towards the palm
 axis, in the palm plane) and f_i the flex angle, finger i's frame F_i has, in the palm frame P::
@@ -12,8 +11,12 @@ axis, in the palm plane) and f_i the flex angle, finger i's frame F_i has, in th
     y_F = [−sin φ, cos φ, 0]                    (the flex axis)
     z_F = [cos φ sin f, sin φ sin f, cos f]     (along the finger, hinge → tip)
 
-so the fingertip is ``hinge + L z_F`` and J(q_i) = [s_i L sin f (−sin φ, cos φ, 0), L x_F].
+so the fingertip is ``hinge + L z_F``, J(q_i) = [s_i L sin f (−sin φ, cos φ, 0), L x_F], and the
+unit horizontal vector of finger i's plane of motion, towards the palm axis, is
+h_i = (cos φ, sin φ, 0).
 """
+
+import math
 
 import numpy as np
 
@@ -23,67 +26,105 @@ _N = hg.NUM_FINGERS
 
 
 class FingerKinematics:
-    """Per-tick finger kinematics. Call :meth:`update` with the six finger angles, then read the
-    arrays (rows = fingers, columns = palm-frame x, y, z). Arrays are reused between calls."""
+    """Per-tick finger kinematics. :meth:`update` takes the six finger angles (a list or array,
+    per finger: spread, flex); the other methods use the angles of the last update."""
 
     def __init__(self):
-        self._phi0 = np.array([a + np.pi for a in hg.FINGER_AZIMUTH])
-        self._sign = np.array(hg.SPREAD_AXIS_SIGN, dtype=float)
-        self.hinge = np.array([hg.hinge_position(i) for i in range(_N)])
-        self._L = float(hg.FINGER_LENGTH)
+        self._phi0 = [a + math.pi for a in hg.FINGER_AZIMUTH]
+        self._sign = [float(s) for s in hg.SPREAD_AXIS_SIGN]
+        self._hinge = [tuple(float(v) for v in hg.hinge_position(i)) for i in range(_N)]
+        self.L = float(hg.FINGER_LENGTH)
         # Cup lip centres, per cup j: p = hinge + a_j x_F + b_j z_F.
-        self._cup_a = np.array([hg.FINGER_THICKNESS / 2 + h for h in hg.CUP_HEIGHT])
-        self._cup_b = np.array(hg.CUP_Z, dtype=float)
-        self.x_f = np.zeros((_N, 3))
-        self.z_f = np.zeros((_N, 3))
-        #: Unit horizontal vector of each finger's plane of motion, towards the palm axis.
-        self.h = np.zeros((_N, 3))
-        self.tip = np.zeros((_N, 3))
-        self._sf = np.zeros(_N)
-        self._cf = np.zeros(_N)
+        self._cup_a = [hg.FINGER_THICKNESS / 2 + h for h in hg.CUP_HEIGHT]
+        self._cup_b = [float(z) for z in hg.CUP_Z]
+        self.c = [1.0] * _N  # cos φ_i
+        self.s = [0.0] * _N  # sin φ_i
+        self.cf = [1.0] * _N  # cos f_i
+        self.sf = [0.0] * _N  # sin f_i
+        self.phi = [0.0] * _N
 
-    def update(self, q: np.ndarray) -> None:
-        """Compute every finger's axes and fingertip for the angles ``q`` (6: spread, flex …)."""
-        phi = self._phi0 + self._sign * q[0::2]
-        c, s = np.cos(phi), np.sin(phi)
-        cf, sf = np.cos(q[1::2]), np.sin(q[1::2])
-        self._sf, self._cf = sf, cf
-        h = self.h
-        h[:, 0] = c
-        h[:, 1] = s
-        x_f, z_f = self.x_f, self.z_f
-        x_f[:, 0] = c * cf
-        x_f[:, 1] = s * cf
-        x_f[:, 2] = -sf
-        z_f[:, 0] = c * sf
-        z_f[:, 1] = s * sf
-        z_f[:, 2] = cf
-        np.multiply(z_f, self._L, out=self.tip)
-        self.tip += self.hinge
+    def update(self, q) -> None:
+        q = q.tolist() if isinstance(q, np.ndarray) else q
+        for i in range(_N):
+            phi = self._phi0[i] + self._sign[i] * q[2 * i]
+            f = q[2 * i + 1]
+            self.phi[i] = phi
+            self.c[i] = math.cos(phi)
+            self.s[i] = math.sin(phi)
+            self.cf[i] = math.cos(f)
+            self.sf[i] = math.sin(f)
 
-    def fingertips(self, q: np.ndarray) -> np.ndarray:
-        """Fingertip positions in P for angles ``q`` (a new array; does not touch the state)."""
-        phi = self._phi0 + self._sign * q[0::2]
-        sf = np.sin(q[1::2])
-        z = np.column_stack([np.cos(phi) * sf, np.sin(phi) * sf, np.cos(q[1::2])])
-        return self.hinge + self._L * z
+    def x_f(self, i: int) -> tuple[float, float, float]:
+        """Finger i's inner-face normal x_F in P."""
+        return (self.c[i] * self.cf[i], self.s[i] * self.cf[i], -self.sf[i])
 
-    def cup_lip(self, i: int, j: int) -> np.ndarray:
+    def h(self, i: int) -> tuple[float, float, float]:
+        """Unit horizontal vector of finger i's plane of motion, towards the palm axis."""
+        return (self.c[i], self.s[i], 0.0)
+
+    def tip(self, i: int) -> tuple[float, float, float]:
+        """Fingertip of finger i in P."""
+        hx, hy, hz = self._hinge[i]
+        r = self.L * self.sf[i]
+        return (hx + r * self.c[i], hy + r * self.s[i], hz + self.L * self.cf[i])
+
+    def cup_lip(self, i: int, j: int) -> tuple[float, float, float]:
         """Lip centre of cup j (0 large, 1 small) of finger i in P, at zero push-in."""
-        return self.hinge[i] + self._cup_a[j] * self.x_f[i] + self._cup_b[j] * self.z_f[i]
+        hx, hy, hz = self._hinge[i]
+        a, b = self._cup_a[j], self._cup_b[j]
+        c, s, cf, sf = self.c[i], self.s[i], self.cf[i], self.sf[i]
+        r = a * cf + b * sf
+        return (hx + r * c, hy + r * s, hz - a * sf + b * cf)
 
-    def fingertip_velocities(self, qdot: np.ndarray) -> np.ndarray:
-        """J(q_i) q̇_i for every finger (rows), in P, at the angles of the last :meth:`update`."""
-        L = self._L
-        ds = (self._sign * L * self._sf) * qdot[0::2]
-        df = L * qdot[1::2]
-        out = self.x_f * df[:, None]
-        out[:, 0] -= ds * self.h[:, 1]
-        out[:, 1] += ds * self.h[:, 0]
+    def pinch_centre(self, weights) -> tuple[float, float, float]:
+        """Weighted mean of the fingertips (weights summing to 1)."""
+        x = y = z = 0.0
+        for i in range(_N):
+            w = weights[i]
+            if w:
+                tx, ty, tz = self.tip(i)
+                x += w * tx
+                y += w * ty
+                z += w * tz
+        return (x, y, z)
+
+    def pad_force_direction(self, push_per_finger) -> tuple[float, float, float]:
+        """Σ_i p_i · (−x_F_i): the summed push-ins along the pads' inward normals, in P."""
+        x = y = z = 0.0
+        for i in range(_N):
+            w = push_per_finger[i]
+            x -= w * self.c[i] * self.cf[i]
+            y -= w * self.s[i] * self.cf[i]
+            z += w * self.sf[i]
+        return (x, y, z)
+
+    def h_dot_tip_error(self, q_target) -> list[float]:
+        """h_i · (tip_i(q_target) − tip_i(q)) for each finger, with q the last update's angles.
+
+        In closed form, L (sin f'_i cos(φ'_i − φ_i) − sin f_i) with φ', f' from q_target."""
+        q = q_target.tolist() if isinstance(q_target, np.ndarray) else q_target
+        out = [0.0] * _N
+        for i in range(_N):
+            phi_t = self._phi0[i] + self._sign[i] * q[2 * i]
+            out[i] = self.L * (math.sin(q[2 * i + 1]) * math.cos(phi_t - self.phi[i]) - self.sf[i])
         return out
 
+    def mean_fingertip_velocity(self, qdot) -> tuple[float, float, float]:
+        """ave_i(J(q_i) q̇_i) of eq. (1)-(2), in P."""
+        qd = qdot.tolist() if isinstance(qdot, np.ndarray) else qdot
+        L = self.L
+        x = y = z = 0.0
+        for i in range(_N):
+            ds = self._sign[i] * L * self.sf[i] * qd[2 * i]
+            df = L * qd[2 * i + 1]
+            c, s = self.c[i], self.s[i]
+            x += df * c * self.cf[i] - ds * s
+            y += df * s * self.cf[i] + ds * c
+            z -= df * self.sf[i]
+        return (x / _N, y / _N, z / _N)
+
     def jacobian(self, i: int) -> np.ndarray:
-        """J(q_i) of finger i (3x2) at the angles of the last :meth:`update` (tests, tools)."""
-        L = self._L
-        spread_col = self._sign[i] * L * self._sf[i] * np.array([-self.h[i, 1], self.h[i, 0], 0.0])
-        return np.column_stack([spread_col, L * self.x_f[i]])
+        """J(q_i) of finger i (3x2) (tests, tools; not on the per-tick path)."""
+        L, sg = self.L, self._sign[i]
+        spread_col = [-sg * L * self.sf[i] * self.s[i], sg * L * self.sf[i] * self.c[i], 0.0]
+        return np.column_stack([spread_col, [L * v for v in self.x_f(i)]])
