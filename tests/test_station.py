@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
-from drake_kitting.station.rig import build_rig
 
 from drake_kitting.config.part import load_part
 from drake_kitting.errors import InputError
 from drake_kitting.station import hand_geometry as hg
 from drake_kitting.station.build import fix_default_inputs, make_station
+from drake_kitting.station.rig import build_rig
 from drake_kitting.station.scenario import (
     PartPlacement,
     load_scenario,
