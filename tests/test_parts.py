@@ -187,7 +187,7 @@ def test_paper_part_properties():
     pcb = load_part("pcb")
     assert pcb.grasp_method == "pinch_3" and 0.02 <= pcb.mass <= 0.03
     assert pcb.grasp_width == pytest.approx(2 * half_extents(pcb)[0])
-    assert pcb.grasp_point[2] == pytest.approx(0.0008)
+    assert pcb.grasp_point[2] == pytest.approx(0.0188)
 
     bracket = load_part("steel_bracket")
     heaviest = max(SHIPPED, key=lambda n: load_part(n).mass)

@@ -14,6 +14,11 @@ from pydrake.systems.framework import LeafSystem
 from drake_kitting.station.scenario import ArmConfig
 
 
+def _clip(x, lo, hi):
+    """``np.clip`` without its dispatch overhead (~20 µs a call on this path, every step)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 class ArmDriver(LeafSystem):
     """Input ``arm_joint_rate_command`` (6); output ``desired_state`` (12: q_d, v_d).
 
@@ -36,11 +41,11 @@ class ArmDriver(LeafSystem):
     def _update(self, context, discrete_state):
         x = context.get_discrete_state_vector().value()
         q, v = x[:6], x[6:]
-        v_cmd = np.clip(self._command.Eval(context), -self._v_max, self._v_max)
-        v_new = v + np.clip(v_cmd - v, -self._dv_max, self._dv_max)
+        v_cmd = _clip(self._command.Eval(context), -self._v_max, self._v_max)
+        v_new = v + _clip(v_cmd - v, -self._dv_max, self._dv_max)
         q_new = q + v_new * self._dt
         hit = (q_new < self._lower) | (q_new > self._upper)
-        q_new = np.clip(q_new, self._lower, self._upper)
+        q_new = _clip(q_new, self._lower, self._upper)
         v_new[hit] = 0.0
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([q_new, v_new]))
 

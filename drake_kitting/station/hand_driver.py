@@ -13,6 +13,11 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_kitting.station import hand_geometry as hg
 
 
+def _clip(x, lo, hi):
+    """``np.clip`` without its dispatch overhead (~20 µs a call on this path, every step)."""
+    return np.minimum(np.maximum(x, lo), hi)
+
+
 class HandDriver(LeafSystem):
     """Input ``finger_position_command`` (6); output ``desired_state`` of the hand instance.
 
@@ -50,8 +55,8 @@ class HandDriver(LeafSystem):
     def _update(self, context, discrete_state):
         n = 2 * hg.NUM_FINGERS
         q = context.get_discrete_state_vector().value()[:n]
-        target = np.clip(self._command.Eval(context), self._lower, self._upper)
-        q_new = q + np.clip(target - q, -self._step, self._step)
+        target = _clip(self._command.Eval(context), self._lower, self._upper)
+        q_new = q + _clip(target - q, -self._step, self._step)
         discrete_state.get_mutable_vector().SetFromVector(
             np.concatenate([q_new, (q_new - q) / self._dt])
         )
