@@ -88,6 +88,7 @@ class Station:
     arm_driver: ArmDriver
     hand_driver: HandDriver
     meshcat: Meshcat | None = None
+    visualizer: MeshcatVisualizer | None = None
 
     def part_pose(self, context, k: int = 0) -> RigidTransform:
         """Ground truth for scoring: the true pose of part k in world."""
@@ -277,8 +278,9 @@ def make_station(
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
     builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
 
+    visualizer = None
     if meshcat is not None:
-        MeshcatVisualizer.AddToBuilder(
+        visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration)
         )
     diagram = builder.Build()
@@ -293,6 +295,7 @@ def make_station(
         arm_driver=arm_driver,
         hand_driver=hand_driver,
         meshcat=meshcat,
+        visualizer=visualizer,
     )
 
 

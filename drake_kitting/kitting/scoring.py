@@ -1,0 +1,48 @@
+"""Scoring a kitting cycle against the truth (DESIGN §5): placement error, angle error, success.
+
+The intended seat of a part is in the place fixture's L-guide: the part's footprint pushed into
+the guide's corner, its bottom on the seat face, its x along the guide's wall A. With the part
+frame at the centre of its footprint (``config/part.py``), the seat pose in the fixture's
+``seat_corner`` frame is a translation by the part's half extents in x and y.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from drake_kitting.config.part import PartSpec, half_extents
+from drake_kitting.station.scenario import Scenario, pose6
+
+#: A part counts as seated when within these of its seat (DESIGN §1: within 1 mm).
+POSITION_TOLERANCE_MM = 1.0
+ANGLE_TOLERANCE_DEG = 1.0
+
+
+def seat_in_fixture(spec: PartSpec) -> RigidTransform:
+    """X_FS: the part frame's intended pose in the fixture's ``seat_corner`` frame."""
+    h = half_extents(spec)
+    return RigidTransform([float(h[0]), float(h[1]), 0.0])
+
+
+def true_seat_pose(scenario: Scenario, spec: PartSpec) -> RigidTransform:
+    """The intended seat in world, on the *true* fixture (tilts included)."""
+    return pose6(scenario.fixture_pose) @ seat_in_fixture(spec)
+
+
+def placement_error(X_WP: RigidTransform, X_WS: RigidTransform) -> tuple[float, float]:
+    """(distance in mm, rotation angle in degrees) between the part's pose and its seat."""
+    X_SP = X_WS.inverse() @ X_WP
+    distance = float(np.linalg.norm(X_SP.translation())) * 1000.0
+    angle = math.degrees(X_SP.rotation().ToAngleAxis().angle())
+    return distance, angle
+
+
+def perturb(X: RigidTransform, error6) -> RigidTransform:
+    """The upper system's given pose: ``X`` off by ``error6`` = [x, y, z mm, roll, pitch, yaw deg]
+    (a translation in world and a rotation about world axes through the pose's origin)."""
+    e = np.asarray(error6, dtype=float)
+    R = pose6([0, 0, 0, *e[3:6]]).rotation()
+    return RigidTransform(R @ X.rotation(), X.translation() + e[0:3] / 1000.0)

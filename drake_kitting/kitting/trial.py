@@ -1,0 +1,214 @@
+"""One kitting cycle: the station (raw data layer), the controller (abstract data layer), the
+palm camera's feature extractor and the upper system's erroneous poses, in one ``Diagram``.
+
+The upper system gives the pick pose (the part's pose on the conveyor) and the place pose (the
+part's seat in the fixture's guide) with errors; the controller never sees the truth. The cycle
+ends when the task's last phase ends (release done), fails or times out; the part is then left to
+settle and scored against its true seat (``scoring.py``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.value import Value
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, VectorLogSink
+
+from drake_kitting.config.part import PartSpec, grasp_pose_in_part, load_part
+from drake_kitting.controller.diagram import build_controller, connect_to_station
+from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
+from drake_kitting.controller.phases import load_task
+from drake_kitting.kitting.scoring import (
+    ANGLE_TOLERANCE_DEG,
+    POSITION_TOLERANCE_MM,
+    perturb,
+    placement_error,
+    true_seat_pose,
+)
+from drake_kitting.paths import PHASES_DIR
+from drake_kitting.station.build import make_station
+from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
+from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec
+
+#: Signals logged for the plots (controller outputs), and the logging period [s].
+LOGGED = ("delta_x", "f_hnd", "f_fng", "delta_f_fng", "v_arm_norm", "qdot_act_norm", "phase_id")
+LOG_PERIOD = 0.004
+#: After the task ends the part is left this long to settle before it is scored [s].
+SETTLE_TIME = 0.3
+
+
+def task_path(grasp_method: str) -> Path:
+    """The shared task file of a grasp method: ``phases/tasks/<grasp_method>.yaml``."""
+    return PHASES_DIR / "tasks" / f"{grasp_method}.yaml"
+
+
+@dataclass
+class TrialSpec:
+    """What one trial is: the part, the errors of the given poses, the seed, the world."""
+
+    part: str = "resin_case_10cm"
+    seed: int = 0
+    #: Given minus true pose errors: [x, y, z mm, roll, pitch, yaw deg].
+    pick_error: list[float] = field(default_factory=lambda: [0.0] * 6)
+    place_error: list[float] = field(default_factory=lambda: [0.0] * 6)
+    #: The true world (default ``scenarios/default.yaml`` with the part put on the belt).
+    scenario: Scenario | None = None
+    #: Task file (default: the part's grasp method's task).
+    task: str | None = None
+    #: Simulated time limit of the whole cycle [s] (each phase also has its own timeout).
+    time_limit: float = 10.0
+
+
+@dataclass
+class TrialRecord:
+    """A trial's result: the JSON record of issue 4."""
+
+    part: str
+    grasp_method: str
+    trial: int
+    seed: int
+    success: bool
+    failure_reason: str | None
+    cycle_time_s: float | None
+    place_error_mm: float | None
+    place_angle_error_deg: float | None
+    phases: list[dict]
+    wall_time_s: float = 0.0
+
+    def as_json(self) -> dict:
+        d = dataclasses.asdict(self)
+        d.pop("wall_time_s")
+        return d
+
+
+@dataclass
+class Trial:
+    """A built trial: diagram, simulator and handles, before or after running."""
+
+    spec: TrialSpec
+    part: PartSpec
+    scenario: Scenario
+    station: object
+    controller: object
+    diagram: object
+    simulator: Simulator
+    logs: dict
+    given_pick: RigidTransform
+    given_place: RigidTransform
+
+    @property
+    def context(self):
+        return self.simulator.get_context()
+
+    def log(self, name):
+        return self.logs[name].FindLog(self.context)
+
+
+def _scenario_for(spec: TrialSpec, part: PartSpec) -> Scenario:
+    s = spec.scenario or load_scenario()
+    placement = s.parts[0] if s.parts and s.parts[0].part == spec.part else PartPlacement()
+    placement = PartPlacement(part=spec.part, pose=list(placement.pose))
+    return s.replace(parts=[placement], seed=spec.seed)
+
+
+def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
+    """Build the diagram of one trial (checks every input file before anything is simulated)."""
+    part = load_part(spec.part)
+    task = load_task(spec.task or task_path(part.grasp_method))
+    scenario = _scenario_for(spec, part)
+    station = make_station(scenario, meshcat=meshcat)
+    builder = DiagramBuilder()
+    builder.AddSystem(station.diagram)
+    controller = build_controller(builder, task, initial_finger_position=None)
+    mark = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
+    features = builder.AddSystem(CameraFeatureExtractor(mark, rate_hz=scenario.camera.rate_hz))
+    features.set_name("camera_feature_extractor")
+    connect_to_station(builder, controller, station.diagram, features)
+
+    # The upper system: the given poses, with their errors.
+    X_true_part = pose6(scenario.pick_surface_pose) @ pose6(scenario.parts[0].pose)
+    given_pick = perturb(X_true_part, spec.pick_error)
+    nominal_seat = true_seat_pose(scenario, part)
+    given_place = perturb(nominal_seat, spec.place_error)
+    c = controller.diagram
+    for name, value in (
+        ("pick_pose", given_pick),
+        ("place_pose", given_place),
+        ("grasp_point", grasp_pose_in_part(part)),
+    ):
+        src = builder.AddSystem(ConstantValueSource(Value(value)))
+        src.set_name(f"upper_system_{name}")
+        builder.Connect(src.get_output_port(), c.GetInputPort(name))
+
+    logs = {}
+    for name in LOGGED:
+        port = c.GetOutputPort(name)
+        sink = builder.AddSystem(VectorLogSink(port.size(), LOG_PERIOD))
+        sink.set_name(f"log_{name}")
+        builder.Connect(port, sink.get_input_port())
+        logs[name] = sink
+    diagram = builder.Build()
+    diagram.set_name("kitting_cell")
+    simulator = Simulator(diagram)
+    return Trial(
+        spec, part, scenario, station, controller, diagram, simulator, logs, given_pick, given_place
+    )
+
+
+def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial | None = None):
+    """Run one kitting cycle; returns ``(TrialRecord, Trial)``."""
+    trial = trial or build_trial(spec, meshcat=meshcat)
+    sim = trial.simulator
+    ctx = sim.get_mutable_context()
+    c = trial.controller
+    sim.Initialize()
+    t0 = time.perf_counter()
+    status = RUNNING
+    reason = "none"
+    step = 0.05
+    while ctx.get_time() < spec.time_limit:
+        sim.AdvanceTo(ctx.get_time() + step)
+        st = np.asarray(c.output("status", ctx))
+        status = int(st[0])
+        if status != RUNNING:
+            reason = REASON_NAMES.get(int(st[1]), str(int(st[1])))
+            break
+    end_time = float(c.output("task_end_time", ctx)[0])
+    if status == RUNNING:
+        status, reason = FAILED, "time_limit"
+    sim.AdvanceTo(ctx.get_time() + SETTLE_TIME)
+    wall = time.perf_counter() - t0
+
+    X_WP = trial.station.part_pose(ctx)
+    X_WS = true_seat_pose(trial.scenario, trial.part)
+    err_mm, err_deg = placement_error(X_WP, X_WS)
+    phases = c.phase_log(ctx)
+    seated = err_mm <= POSITION_TOLERANCE_MM and err_deg <= ANGLE_TOLERANCE_DEG
+    success = status == DONE and seated
+    failure = None
+    if status != DONE:
+        failure = reason
+    elif not seated:
+        failure = f"not seated ({err_mm:.2f} mm, {err_deg:.2f} deg)"
+    start = phases[0]["t_start"] if phases else 0.0
+    record = TrialRecord(
+        part=trial.part.name,
+        grasp_method=trial.part.grasp_method,
+        trial=trial_index,
+        seed=spec.seed,
+        success=bool(success),
+        failure_reason=failure,
+        cycle_time_s=(end_time - start) if end_time >= 0 else None,
+        place_error_mm=err_mm,
+        place_angle_error_deg=err_deg,
+        phases=phases,
+        wall_time_s=wall,
+    )
+    return record, trial
