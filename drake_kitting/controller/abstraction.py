@@ -16,7 +16,10 @@ frame (the paper's ordering: eq. (6)'s pad normals have entries 4-6 zero).
 * **f_hnd** (eq. 6): ave over the six pads of k_p · n_i · p_i, with p_i the pad push-in reading
   and n_i = −z_C (into the pad: the direction of the contact force on the hand) as a 6-vector
   in world with entries 4-6 zero. With the pads' normals known from the finger angles, this is
-  a force sensor built from pads; internal grip forces cancel in the sum.
+  a force sensor built from pads; internal grip forces cancel in the sum. Our extension
+  (``ControllerConfig.k_tilt``; 0 gives eq. (6) exactly): + k_t (tilt_y z_F + tilt_x y_F) per
+  cup, the tangential force that tilts a lip-centred cup (a held part pushed against a guide's
+  side does not push the cup in, it tilts it).
 * **Δf_fng_i** (eq. 7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, with Δp_i = push-in of finger i's
   tip-side (large) cup minus its root-side (small) cup, Δx_hnd_i = fingertip at q_cmd minus
   fingertip at q_act (finger i's commanded minus actual tip position), h_i the unit horizontal
@@ -30,8 +33,10 @@ frame (the paper's ordering: eq. (6)'s pad normals have entries 4-6 zero).
   place is motion too). **|q̇_act|**: mean absolute finger joint speed.
 
 Also output (what the other blocks and the converters need): ``hand_pose`` (X_WP by FK),
-``tool_pose`` (X_WT), ``tool_point`` (p_PT, the tool point in the palm frame), ``pose_error``
-(ΔX alone, for logs), ``suction_sealed`` (vacuum ≥ threshold per cup), ``camera_valid``.
+``tool_pose`` (X_WT), ``tool_point`` (p_PT, the tool point in the palm frame),
+``tool_jacobian`` (the arm Jacobian of the tool point, computed here once per tick for |v_arm|
+and reused by the twist converter), ``pose_error`` (ΔX alone, for logs), ``suction_sealed``
+(vacuum ≥ threshold per cup), ``camera_valid``.
 """
 
 import math
@@ -43,6 +48,9 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import (
+    RD_PICK,
+    RD_PLACE,
+    RD_TARGET,
     REF_CURRENT,
     REF_NONE,
     REF_PICK,
@@ -55,25 +63,50 @@ from drake_kitting.station import hand_geometry as hg
 
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
+#: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6)].
+ENTRY_SIZE = 28
+_I_R, _I_P, _I_RD, _I_TARE = 1, 10, 13, 22
 
 
-def rotation_vector(R: np.ndarray) -> list[float]:
-    """θ·k of a rotation matrix (3x3 array): the axis-angle vector, 0 ≤ θ ≤ π."""
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+def rotation_vector(R) -> list[float]:
+    """θ·k of a rotation matrix (3x3, nested lists or array): the axis-angle vector, θ ≤ π."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R
     c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
     wx, wy, wz = r21 - r12, r02 - r20, r10 - r01
     theta = math.acos(c)
     if theta < 1e-7:
         return [0.5 * wx, 0.5 * wy, 0.5 * wz]
     if theta > math.pi - 1e-4:  # sin θ → 0: take the axis from Drake's robust conversion
-        aa = RotationMatrix(R).ToAngleAxis()
+        aa = RotationMatrix(np.array(R, dtype=float)).ToAngleAxis()
         return (aa.angle() * aa.axis()).tolist()
     k = theta / (2.0 * math.sin(theta))
     return [k * wx, k * wy, k * wz]
 
 
-class _Data:
-    """One tick's abstract data (the cache entry's value; arrays reused between ticks)."""
+def _mul(R, v):
+    """R v for a 3x3 nested list R and a 3-sequence v (plain floats: cheaper than NumPy)."""
+    x, y, z = v
+    return [r[0] * x + r[1] * y + r[2] * z for r in R]
+
+
+def _mul_t(A, B):
+    """A Bᵀ for 3x3 nested lists."""
+    return [[a[0] * b[0] + a[1] * b[1] + a[2] * b[2] for b in B] for a in A]
+
+
+class AbstractData:
+    """One tick's abstract data: the value of the ``abstract_data`` port (a bus).
+
+    The other blocks read it through that one port (one evaluation instead of one per
+    signal, which matters at a 100 µs tick budget); the same values are on the named ports.
+    Arrays are reused between ticks: read them, never keep or modify them.
+    Attributes: delta_x (6), pose_error (6), f_hnd (6), delta_f_fng (3), f_fng (3), q_act (6),
+    v_arm_norm (1), qdot_act_norm (1), sealed (6), camera_valid (1), p_PT (3), p_WT (3),
+    jacobian (6x6), X_WP_matrix (4x4), R_WP (3x3 array), entry (the record latched at phase
+    entry, :data:`ENTRY_SIZE`: phase key, R_WT* row-major, p_WT*, the rotation of r_d's frame
+    row-major, the f_hnd tare), R_rd (3x3 array: r_d's frame in world, this phase), fingers
+    (a :class:`FingerKinematics` at q_act).
+    """
 
     def __init__(self):
         self.delta_x = np.zeros(6)
@@ -81,18 +114,26 @@ class _Data:
         self.f_hnd = np.zeros(6)
         self.delta_f_fng = np.zeros(_NF)
         self.f_fng = np.zeros(_NF)
+        self.q_act = np.zeros(_NJ)
         self.v_arm_norm = np.zeros(1)
         self.qdot_act_norm = np.zeros(1)
         self.sealed = np.zeros(hg.NUM_CUPS)
         self.camera_valid = np.zeros(1)
         self.p_PT = np.zeros(3)
         self.p_WT = np.zeros(3)
-        self.jacobian = np.zeros(36)
-        self.X_WP = RigidTransform()
-        self.target = np.zeros(13)  # [key, R_WT* (9, row-major), p_WT* (3)]
+        self.jacobian = np.zeros((6, 6))
+        self.X_WP_matrix = np.eye(4)
+        self.R_WP = np.eye(3)
+        self.entry = np.zeros(ENTRY_SIZE)
+        self.R_rd = np.eye(3)
+        self.fingers = FingerKinematics()  # at q_act (this holder's own: one per context)
+
+    @property
+    def X_WP(self) -> RigidTransform:
+        return RigidTransform(self.X_WP_matrix)
 
     def tool_pose(self) -> RigidTransform:
-        return RigidTransform(self.X_WP.rotation(), self.p_WT)
+        return RigidTransform(RotationMatrix(self.R_WP), self.p_WT)
 
 
 class Abstraction(LeafSystem):
@@ -104,13 +145,15 @@ class Abstraction(LeafSystem):
     phase_parameters (abstract), pick_pose, place_pose (abstract RigidTransform: the given
     part poses X_W,part, with their errors), grasp_point (abstract RigidTransform X_part,G).
 
-    Output ports: delta_x (6), pose_error (6), f_hnd (6), delta_f_fng (3), f_fng (3),
+    Output ports: abstract_data (abstract :class:`AbstractData`: all of the below, as one bus
+    for the other blocks), delta_x (6), pose_error (6), f_hnd (6), delta_f_fng (3), f_fng (3),
     q_act (6), v_arm_norm (1), qdot_act_norm (1), hand_pose, tool_pose (abstract
     RigidTransform X_WP, X_WT), tool_point (3: p_PT), tool_jacobian (36: the 6x6 arm
     Jacobian of the tool point, rows [v; ω] in world, row-major; for the twist converter),
     suction_sealed (6), camera_valid (1).
 
-    Discrete state: the target tool pose latched at phase entry (updated every control period).
+    Discrete state: the record latched at phase entry (target tool pose, r_d's frame, f_hnd
+    tare), updated every control period when the phase has changed.
     The camera features are read only in vision phases and the suction pressure only in phases
     that check the vacuum (otherwise ``camera_valid`` / ``suction_sealed`` read 0).
     """
@@ -123,9 +166,9 @@ class Abstraction(LeafSystem):
         super().__init__()
         self._config = config or ControllerConfig()
         self._model = robot_model or RobotModel()
-        self._fingers = FingerKinematics()
         c = self._config
         self._k_p_mean = float(c.k_p) / hg.NUM_CUPS
+        self._k_t_mean = float(c.k_tilt) / hg.NUM_CUPS
         self._k_hnd = float(c.k_hnd)
         self._rho2 = float(c.rotation_radius) ** 2
         self._vacuum = float(c.vacuum_threshold_kpa)
@@ -144,10 +187,10 @@ class Abstraction(LeafSystem):
         self._place = self.DeclareAbstractInputPort("place_pose", Value(RigidTransform()))
         self._grasp = self.DeclareAbstractInputPort("grasp_point", Value(RigidTransform()))
 
-        self._s_target = self.DeclareDiscreteState(np.zeros(13))
+        self._s_entry = self.DeclareDiscreteState(np.zeros(ENTRY_SIZE))
         self._cache = self.DeclareCacheEntry(
             "abstract_data",
-            ValueProducer(allocate=lambda: Value[object](_Data()), calc=self._compute),
+            ValueProducer(allocate=lambda: Value[object](AbstractData()), calc=self._compute),
             {self.all_input_ports_ticket(), self.xd_ticket()},
         )
         deps = {self._cache.ticket()}
@@ -159,6 +202,12 @@ class Abstraction(LeafSystem):
 
             self.DeclareVectorOutputPort(name, size, calc, deps)
 
+        self.DeclareAbstractOutputPort(
+            "abstract_data",
+            lambda: Value[object](AbstractData()),
+            lambda context, output: output.set_value(cache.Eval(context)),
+            deps,
+        )
         vector_output("delta_x", 6, "delta_x")
         vector_output("pose_error", 6, "pose_error")
         vector_output("f_hnd", 6, "f_hnd")
@@ -185,108 +234,152 @@ class Abstraction(LeafSystem):
             deps,
         )
         vector_output("tool_point", 3, "p_PT")
-        vector_output("tool_jacobian", 36, "jacobian")
+        self.DeclareVectorOutputPort(
+            "tool_jacobian",
+            36,
+            lambda context, output: output.SetFromVector(cache.Eval(context).jacobian.ravel()),
+            deps,
+        )
         vector_output("suction_sealed", hg.NUM_CUPS, "sealed")
         vector_output("camera_valid", 1, "camera_valid")
 
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            self._config.control_period, 0.0, self._latch_target
-        )
+        self.DeclarePeriodicDiscreteUpdateEvent(self._config.control_period, 0.0, self._latch_entry)
 
     @property
     def robot_model(self) -> RobotModel:
         return self._model
 
-    def _latch_target(self, context, discrete_state) -> None:
+    def _latch_entry(self, context, discrete_state) -> None:
         key = self._params.Eval(context).key
-        if context.get_discrete_state(self._s_target).get_value()[0] != key:
-            discrete_state.set_value(self._s_target, self._cache.Eval(context).target)
+        latched = discrete_state.get_mutable_value(self._s_entry)
+        if latched[0] != key:
+            latched[:] = self._cache.Eval(context).entry
 
     def _compute(self, context, value) -> None:
         d = value.get_mutable_value()
         p = self._params.Eval(context)
-        model, fk = self._model, self._fingers
+        model, fk = self._model, d.fingers
 
         # Kinematics: the palm by FK, the fingers in closed form, the phase's tool point.
         model.set_arm_positions(self._arm_q.Eval(context))
-        X_WP = model.palm_pose()
-        d.X_WP = X_WP
-        R_WP = X_WP.rotation().matrix()
-        fk.update(self._finger_q.Eval(context))
+        M = model.palm_pose_matrix()
+        d.X_WP_matrix = M
+        d.R_WP = M[0:3, 0:3]
+        R = d.R_WP.tolist()
+        q_f = self._finger_q.Eval(context)
+        d.q_act[:] = q_f
+        fk.update(q_f.tolist())
         if p.tool_kind == TOOL_CUP:
-            d.p_PT[:] = fk.cup_lip(p.tool_finger, p.tool_cup)
+            p_PT = fk.cup_lip(p.tool_finger, p.tool_cup)
         elif p.tool_kind == TOOL_PINCH:
-            d.p_PT[:] = fk.pinch_centre(p.pinch_weights_list)
+            p_PT = fk.pinch_centre(p.pinch_weights_list)
         else:
-            d.p_PT[:] = 0.0
-        d.p_WT = X_WP.translation() + R_WP @ d.p_PT
+            p_PT = (0.0, 0.0, 0.0)
+        d.p_PT[:] = p_PT
+        rx, ry, rz = _mul(R, p_PT)
+        d.p_WT[:] = (M[0, 3] + rx, M[1, 3] + ry, M[2, 3] + rz)
+
+        # Pads: readings per cup (cups per finger: large = tip side, small = root side).
+        pads = self._pads.Eval(context).tolist()
+        push = pads[0::3]
+        tip_side, root_side = push[0::2], push[1::2]
+        per_finger = [tip_side[i] + root_side[i] for i in range(_NF)]
+        # f_hnd, eq. (6): ave over the pads of k_p n_i p_i, n = -x_F (into the pad); plus our
+        # tangential extension from the cups' tilts (k_tilt = 0: eq. (6) exactly).
+        k = self._k_p_mean
+        nx, ny, nz = fk.pad_force_direction(per_finger)
+        if self._k_t_mean:
+            tx, ty = pads[1::3], pads[2::3]
+            tx = [tx[2 * i] + tx[2 * i + 1] for i in range(_NF)]
+            ty = [ty[2 * i] + ty[2 * i + 1] for i in range(_NF)]
+            ax, ay, az = fk.pad_tangential_direction(tx, ty)
+            kt = self._k_t_mean
+            f_P = (k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az)
+        else:
+            f_P = (k * nx, k * ny, k * nz)
+        f_W = _mul(R, f_P)
+
+        # The record of phase entry: latched in the state, or made now at the entry tick.
+        entry = context.get_discrete_state(self._s_entry).get_value()
+        if entry[0] != p.key:
+            entry = self._entry_record(context, p, d, f_W)
+        if p.f_hnd_tare:
+            t = entry[_I_TARE : _I_TARE + 3].tolist()
+            d.f_hnd[0:3] = (f_W[0] - t[0], f_W[1] - t[1], f_W[2] - t[2])
+        else:
+            d.f_hnd[0:3] = f_W
+        if p.r_d_frame:
+            d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
 
         # Δx, eq. (5).
-        self._pose_error(context, p, d, R_WP)
+        self._pose_error(p, d, R, entry)
         if p.i_VFB:
-            cam = self._camera.Eval(context).tolist()
-            valid = cam[0] > 0.5
+            du_valid, du, dv, dyaw = self._camera.Eval(context).tolist()
+            valid = du_valid > 0.5
             d.camera_valid[0] = 1.0 if valid else 0.0
             dcam = np.zeros(6)
             if valid:
-                dcam[0:3] = R_WP[:, 0] * cam[1] + R_WP[:, 1] * cam[2]  # R_WP [du, dv, 0]
-                dcam[3:6] = R_WP[:, 2] * cam[3]  # R_WP [0, 0, dyaw]
+                # R_arm Δcam with Δcam = [du, dv, 0, 0, 0, dyaw] (camera axes = palm axes).
+                dcam[0:3] = _mul(R, (du, dv, 0.0))
+                dcam[3:6] = _mul(R, (0.0, 0.0, dyaw))
                 dcam = p.K_cam @ dcam
-            d.delta_x = (1.0 - p.i_VFB) * d.pose_error + p.i_VFB * dcam
+            d.delta_x[:] = (1.0 - p.i_VFB) * d.pose_error + p.i_VFB * dcam
         else:
             d.camera_valid[0] = 0.0
-            d.delta_x = d.pose_error
+            d.delta_x[:] = d.pose_error
 
-        # Pads: push-in per cup (cups per finger: large = tip side, small = root side).
-        push = self._pads.Eval(context)[0 :: hg.READINGS_PER_CUP].tolist()
-        tip_side, root_side = push[0::2], push[1::2]
-        per_finger = [a + b for a, b in zip(tip_side, root_side, strict=True)]
-        # f_hnd, eq. (6): n = -x_F (into the pad); both cups of a finger share it.
-        f_P = np.array(fk.pad_force_direction(per_finger))
-        d.f_hnd[0:3] = R_WP @ f_P
-        d.f_hnd[0:3] *= self._k_p_mean
         # f_fng_i: finger i's pad push-in.
         d.f_fng[:] = per_finger
-        # Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|.
+        # Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, in phases that use it.
         gate = self._k_hnd * abs(sum(tip_side) - sum(root_side)) / _NF
-        if gate > 0.0:
-            hdx = fk.h_dot_tip_error(self._q_cmd.Eval(context))
-            d.delta_f_fng[:] = [gate * v for v in hdx]
+        if gate > 0.0 and p.use_hand_integrals:
+            hdx = fk.h_dot_tip_error(self._q_cmd.Eval(context).tolist())
+            d.delta_f_fng[:] = (gate * hdx[0], gate * hdx[1], gate * hdx[2])
         else:
             d.delta_f_fng[:] = 0.0
 
         # |v_arm| from the arm Jacobian at the tool point; |q̇_act|.
-        J = model.point_jacobian(d.p_PT)
-        d.jacobian[:] = J.reshape(36)
+        J = model.point_jacobian(d.p_PT, out=d.jacobian)
         vx, vy, vz, wx, wy, wz = (J @ self._arm_v.Eval(context)).tolist()
         d.v_arm_norm[0] = math.sqrt(
             vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz)
         )
-        d.qdot_act_norm[0] = np.abs(self._finger_v.Eval(context)).sum() / _NJ
+        d.qdot_act_norm[0] = sum(map(abs, self._finger_v.Eval(context).tolist())) * (1.0 / _NJ)
         if p.use_vacuum:
-            d.sealed = (self._pressure.Eval(context) >= self._vacuum).astype(float)
+            d.sealed[:] = self._pressure.Eval(context) >= self._vacuum
         else:
             d.sealed[:] = 0.0
 
-    def _pose_error(self, context, p, d, R_WP) -> None:
-        """ΔX of eq. (5) into d.pose_error; d.target gets the target (latched at phase entry)."""
+    def _entry_record(self, context, p, d, f_W) -> np.ndarray:
+        """The phase-entry record (see :data:`ENTRY_SIZE`), read from the inputs now."""
+        e = np.zeros(ENTRY_SIZE)
+        e[0] = p.key
+        if p.reference != REF_NONE:
+            if p.reference == REF_CURRENT:
+                X_target = d.tool_pose() @ p.X_RT
+            else:
+                given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
+                X_PG = self._grasp.Eval(context)
+                X_target = given @ p.X_RT @ X_PG if p.offset_in_part else given @ X_PG @ p.X_RT
+            R_target = X_target.rotation().matrix()
+            e[_I_R : _I_R + 9] = R_target.ravel()
+            e[_I_P : _I_P + 3] = X_target.translation()
+        if p.r_d_frame == RD_TARGET:
+            e[_I_RD : _I_RD + 9] = e[_I_R : _I_R + 9]
+        elif p.r_d_frame in (RD_PICK, RD_PLACE):
+            given = self._pick if p.r_d_frame == RD_PICK else self._place
+            e[_I_RD : _I_RD + 9] = given.Eval(context).rotation().matrix().ravel()
+        e[_I_TARE : _I_TARE + 3] = f_W
+        d.entry[:] = e  # for the latch
+        return e
+
+    def _pose_error(self, p, d, R, entry) -> None:
+        """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record."""
         if p.reference == REF_NONE:
             d.pose_error[:] = 0.0
-            d.target[0] = p.key
             return
-        latched = context.get_discrete_state(self._s_target).get_value()
-        if latched[0] == p.key:
-            d.target[:] = latched
-        else:  # phase entry: read the reference now
-            if p.reference == REF_CURRENT:
-                X_WR = d.tool_pose()
-            else:
-                given = self._pick if p.reference == REF_PICK else self._place
-                X_WR = given.Eval(context) @ self._grasp.Eval(context)
-            X_target = X_WR @ p.X_RT
-            d.target[0] = p.key
-            d.target[1:10] = X_target.rotation().matrix().reshape(9)
-            d.target[10:13] = X_target.translation()
-        e = d.pose_error
-        e[0:3] = d.target[10:13] - d.p_WT
-        e[3:6] = rotation_vector(d.target[1:10].reshape(3, 3) @ R_WP.T)
+        e = entry.tolist()
+        R_t, p_t = [e[1:4], e[4:7], e[7:10]], e[10:13]
+        pw = d.p_WT.tolist()
+        w = rotation_vector(_mul_t(R_t, R))
+        d.pose_error[:] = (p_t[0] - pw[0], p_t[1] - pw[1], p_t[2] - pw[2], w[0], w[1], w[2])

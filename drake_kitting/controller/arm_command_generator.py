@@ -12,14 +12,17 @@ term is 0). Sign: when the fingertips move towards the work (+z_P) relative to t
 arm moves the other way, so the fingertips keep their height while the fingers pinch — the
 paper's purpose for the term.
 
-Our additions: the phase's speed limits. The linear part is scaled down to |v| ≤ v_max and the
+Our additions: r_d may be given in another frame's axes (``r_d_frame``: the target tool frame
+or a given pose's, e.g. "towards the guide's corner" of a fixture whose pose is given); the
+phase's speed limits. The linear part is scaled down to |v| ≤ v_max and the
 angular part to |ω| ≤ w_max, each keeping its direction (so a large Δx saturates into a straight
 approach rather than a distorted one).
 """
 
+import math
+
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
@@ -30,9 +33,10 @@ class ArmCommandGenerator(LeafSystem):
     """f_hnd, Δx, q_act, q̇_cmd → x_cmd (eq. 1), a cached output evaluated once per tick.
 
     Input ports:
-        phase_parameters (abstract), f_hnd (6), delta_x (6), q_act (6, rad),
-        qdot_cmd (6, rad/s, from the hand command generator), hand_pose (abstract
-        RigidTransform X_WP, the palm's measured pose).
+        phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
+        abstraction: f_hnd, Δx, the finger kinematics at q_act and the palm's orientation R_WP
+        are read from it),
+        qdot_cmd (6, rad/s, from the hand command generator).
     Output port:
         x_cmd (6): ``[v; ω]`` of the tool point, world frame [m/s, rad/s].
     """
@@ -40,42 +44,54 @@ class ArmCommandGenerator(LeafSystem):
     def __init__(self):
         super().__init__()
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
-        self._f_hnd = self.DeclareVectorInputPort("f_hnd", 6)
-        self._delta_x = self.DeclareVectorInputPort("delta_x", 6)
-        self._q_act = self.DeclareVectorInputPort("q_act", 2 * hg.NUM_FINGERS)
+        self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
         self._qdot_cmd = self.DeclareVectorInputPort("qdot_cmd", 2 * hg.NUM_FINGERS)
-        self._hand_pose = self.DeclareAbstractInputPort("hand_pose", Value(RigidTransform()))
         self._fingers = FingerKinematics()
         self.DeclareVectorOutputPort("x_cmd", 6, self._calc)
 
     def _calc(self, context, output) -> None:
         p = self._params.Eval(context)
-        x = p.r_d.copy()
-        if p.use_fh:
-            x += p.K_fh @ self._f_hnd.Eval(context)
-        if p.use_xa:
-            x += p.K_xa @ self._delta_x.Eval(context)
-        if p.use_hv:
-            x[0:3] -= p.is_hv * self.hv_term(
-                self._q_act.Eval(context),
-                self._qdot_cmd.Eval(context),
-                self._hand_pose.Eval(context).rotation().matrix(),
-            )
-        limit_twist(x, p.v_max, p.w_max)
-        output.SetFromVector(x)
+        d = self._data.Eval(context)
+        output.SetFromVector(
+            self.command(p, d.f_hnd, d.delta_x, d.fingers, d.R_WP, context, R_rd=d.R_rd)
+        )
 
-    def hv_term(self, q_act, qdot_cmd, R_WP) -> np.ndarray:
-        """ave_i(J(q_act_i) q̇_cmd_i) of eq. (1)-(2) in world axes (3: a velocity)."""
-        self._fingers.update(q_act)
-        v_P = self._fingers.fingertip_velocities(qdot_cmd).mean(axis=0)
-        return R_WP @ v_P
+    def command(self, p, f_hnd, delta_x, fingers, R_WP, context=None, qdot_cmd=None, R_rd=None):
+        """Eq. (1) for given abstract data (the output's calculation; also for tests).
+
+        ``fingers``: a :class:`FingerKinematics` updated to q_act (or the six angles q_act).
+        ``R_rd``: the rotation of the frame r_d is given in (when not the world)."""
+        if p.r_d_frame:
+            x = np.concatenate([R_rd @ p.r_d[0:3], R_rd @ p.r_d[3:6]])
+        else:
+            x = p.r_d.copy()
+        if p.use_fh:
+            x += p.K_fh @ f_hnd
+        if p.use_xa:
+            x += p.K_xa @ delta_x
+        if p.use_hv:
+            if qdot_cmd is None:
+                qdot_cmd = self._qdot_cmd.Eval(context)
+            x[0:3] -= p.is_hv * self.hv_term(fingers, qdot_cmd, R_WP)
+        limit_twist(x, p.v_max, p.w_max)
+        return x
+
+    def hv_term(self, fingers, qdot_cmd, R_WP) -> np.ndarray:
+        """ave_i(J(q_act_i) q̇_cmd_i) of eqs. (1)-(2) in world axes (3: a velocity).
+
+        ``fingers``: a :class:`FingerKinematics` at q_act, or the six angles q_act."""
+        if not isinstance(fingers, FingerKinematics):
+            self._fingers.update(list(fingers))
+            fingers = self._fingers
+        return R_WP @ np.array(fingers.mean_fingertip_velocity(qdot_cmd))
 
 
 def limit_twist(x: np.ndarray, v_max: float, w_max: float) -> None:
     """Scale (in place) the linear part of ``x`` to norm ≤ v_max and the angular to ≤ w_max."""
-    v = float(np.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]))
+    x0, x1, x2, x3, x4, x5 = x.tolist()
+    v = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
     if v > v_max:
         x[0:3] *= v_max / v
-    w = float(np.sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5]))
+    w = math.sqrt(x3 * x3 + x4 * x4 + x5 * x5)
     if w > w_max:
         x[3:6] *= w_max / w

@@ -18,10 +18,12 @@ extractor's ``enable``); and, for monitoring and logs: ``phase_id``, ``phase_sta
 ``delta_f_fng``, ``f_fng``, ``q_act``, ``v_arm_norm``, ``qdot_act_norm``, ``x_cmd``, ``q_cmd``,
 ``qdot_cmd``, ``hand_pose``, ``tool_pose``, ``suction_sealed``, ``camera_valid``.
 
-Timing: every block updates at the control period. Within a tick all updates see the same
-sampled inputs; the commands are held (discrete state) until the next tick, so the station's
-step at tick k uses the commands computed from tick k−1's measurements — one control period
-of latency, as on a real controller (the paper's cycle is 2 ms).
+Timing: every block updates at the control period, sampling the station's outputs at the tick.
+The goal judgement decides first (an unrestricted update, which Drake applies before the
+discrete ones), so a new phase's parameters reach the other blocks at the very tick it began.
+The commands are held (state) until the next tick, so the station's step at tick k uses the
+commands computed from tick k−1's measurements — one control period of latency, as on a real
+controller (the paper's cycle is 2 ms).
 """
 
 from dataclasses import dataclass
@@ -134,7 +136,9 @@ def build_controller(
         "hand_command_generator",
     )
     goal = add(GoalJudgement(len(task.phases), dt), "goal_judgement")
-    twist = add(TwistToJointRates(RobotModel(plant), config), "twist_to_joint_rates")
+    twist = add(
+        TwistToJointRates(config, abstraction.robot_model.velocity_limit), "twist_to_joint_rates"
+    )
     fingers = add(FingerTargets(config), "finger_targets")
     suction = add(SuctionCommands(), "suction_commands")
     camera = add(CameraEnable(), "camera_enable")
@@ -146,24 +150,19 @@ def build_controller(
     wire(goal, "status", extractor)
     for block in (abstraction, arm, hand, goal, suction, camera):
         wire(extractor, "phase_parameters", block)
-    for out in ("v_arm_norm", "qdot_act_norm", "suction_sealed", "camera_valid"):
-        wire(abstraction, out, goal)
-    for out in ("delta_f_fng", "f_fng", "q_act"):
-        wire(abstraction, out, hand)
-    for out in ("f_hnd", "delta_x", "q_act", "hand_pose"):
-        wire(abstraction, out, arm)
+    for block in (goal, hand, arm):
+        wire(abstraction, "abstract_data", block)
     wire(hand, "qdot_cmd", arm)
     wire(hand, "q_cmd", abstraction)
-    wire(hand, "q_cmd", fingers)
+    b.Connect(hand.GetOutputPort("q_cmd"), fingers.get_input_port())
     wire(arm, "x_cmd", twist)
-    wire(abstraction, "tool_point", twist)
+    wire(abstraction, "abstract_data", twist)
 
     for port in (*RAW_INPUTS, "camera_features", *UPPER_INPUTS):
         b.ExportInput(abstraction.GetInputPort(port), port)
-    b.ConnectInput("arm_position", twist.GetInputPort("arm_position"))
 
     b.ExportOutput(twist.GetOutputPort("arm_joint_rate_command"), "arm_joint_rate_command")
-    b.ExportOutput(fingers.GetOutputPort("finger_position_command"), "finger_position_command")
+    b.ExportOutput(fingers.get_output_port(), "finger_position_command")
     b.ExportOutput(suction.GetOutputPort("suction_command"), "suction_command")
     b.ExportOutput(camera.GetOutputPort("camera_enable"), "camera_enable")
     for out in ("phase_id", "phase_start_time", "status", "task_end_time", "phase_start_times"):

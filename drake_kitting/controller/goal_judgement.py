@@ -3,7 +3,7 @@
 A control phase is done when its motion has stopped: the arm's goal attainment |v_arm| is within
 ε_arm and the hand's |q̇_act| within ε_hnd. Where arm and hand must finish together, the current
 phase id is kept until both are within tolerance; then the next phase id is output. The phase id
-is this block's discrete state.
+is this block's state.
 
 Gaps the paper leaves open, filled here (each a phase parameter, see ``phases.py``):
 
@@ -24,7 +24,7 @@ Gaps the paper leaves open, filled here (each a phase parameter, see ``phases.py
 
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem
 
 from drake_kitting.controller.parameters import (
     DONE,
@@ -40,18 +40,22 @@ from drake_kitting.controller.parameters import (
     RUNNING,
     STATUS_NAMES,
 )
-from drake_kitting.station import hand_geometry as hg
 
 _EPS_T = 1e-9  # s: tick times are sums of periods; compare durations with this slack
+
+
+# Layout of the judgement's record (its abstract state).
+_PHASE, _START, _CODE, _REASON, _END, _ARM, _HAND, _STARTS = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 class GoalJudgement(LeafSystem):
     """|v_arm|, |q̇_act| vs ε_arm, ε_hnd → the phase id (state), and the task's status.
 
     Input ports:
-        phase_parameters (abstract), v_arm_norm (1, m/s), qdot_act_norm (1, rad/s),
-        suction_sealed (6, 1 = sealed), camera_valid (1).
-    Output ports (all from state, no direct feedthrough):
+        phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
+        abstraction; read: v_arm_norm [m/s], qdot_act_norm [rad/s], sealed (6, 1 = sealed),
+        camera_valid).
+    Output ports (from state, no direct feedthrough):
         phase_id (1): index of the current phase in the task (kept at the last phase, or at the
             failed one, once the task has ended).
         phase_start_time (1): when the current phase began [s].
@@ -59,6 +63,13 @@ class GoalJudgement(LeafSystem):
             1 timeout, 2 vacuum_lost, 3 no_camera_feature (``parameters.REASON_NAMES``).
         task_end_time (1): when the task finished or failed [s]; -1 while running.
         phase_start_times (n): when each phase began [s]; -1 if not reached.
+
+    The state is one record (abstract state) changed by a periodic *unrestricted* update only
+    when something changes (a phase ends, arm or hand comes to or leaves rest): on the other
+    ticks the update reports "did nothing", so the phase id, the extractor's parameters and
+    everything computed from them stay cached (a measured ~15 µs of the tick). Drake applies
+    unrestricted updates before discrete ones at the same time, so the other blocks start a
+    new phase at the very tick the judgement decided it.
     """
 
     def __init__(self, num_phases: int, control_period: float = 0.001):
@@ -67,103 +78,107 @@ class GoalJudgement(LeafSystem):
             raise ValueError("a task needs at least one phase")
         self._n = int(num_phases)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
-        self._v_arm = self.DeclareVectorInputPort("v_arm_norm", 1)
-        self._qdot = self.DeclareVectorInputPort("qdot_act_norm", 1)
-        self._sealed = self.DeclareVectorInputPort("suction_sealed", hg.NUM_CUPS)
-        self._camera_valid = self.DeclareVectorInputPort("camera_valid", 1)
+        self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
+        self._s = self.DeclareAbstractState(Value[object](self._initial_record(0.0)))
+        deps = {self.abstract_state_ticket(self._s)}
 
-        self._s_phase = self.DeclareDiscreteState(np.zeros(1))
-        self._s_start = self.DeclareDiscreteState(np.zeros(1))
-        self._s_status = self.DeclareDiscreteState(np.array([RUNNING, REASON_NONE], dtype=float))
-        self._s_end = self.DeclareDiscreteState(np.array([-1.0]))
-        starts = -np.ones(self._n)
-        starts[0] = 0.0
-        self._s_starts = self.DeclareDiscreteState(starts)
-        # [arm at rest since, hand at rest since] (-1: not at rest).
-        self._s_rest = self.DeclareDiscreteState(-np.ones(2))
+        def output(name, size, sl):
+            def calc(context, out):
+                out.SetFromVector(context.get_abstract_state(self._s).get_value()[sl])
 
-        self.DeclareStateOutputPort("phase_id", self._s_phase)
-        self.DeclareStateOutputPort("phase_start_time", self._s_start)
-        self.DeclareStateOutputPort("status", self._s_status)
-        self.DeclareStateOutputPort("task_end_time", self._s_end)
-        self.DeclareStateOutputPort("phase_start_times", self._s_starts)
+            self.DeclareVectorOutputPort(name, size, calc, deps)
 
-        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(control_period, 0.0, self._update)
+        output("phase_id", 1, slice(_PHASE, _PHASE + 1))
+        output("phase_start_time", 1, slice(_START, _START + 1))
+        output("status", 2, slice(_CODE, _REASON + 1))
+        output("task_end_time", 1, slice(_END, _END + 1))
+        output("phase_start_times", self._n, slice(_STARTS, _STARTS + self._n))
+
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(control_period, 0.0, self._update)
 
     @property
     def num_phases(self) -> int:
         return self._n
 
-    def _initialize(self, context, discrete_state) -> None:
-        t = context.get_time()
-        discrete_state.set_value(self._s_phase, np.zeros(1))
-        discrete_state.set_value(self._s_start, np.array([t]))
-        discrete_state.set_value(self._s_status, np.array([RUNNING, REASON_NONE], dtype=float))
-        discrete_state.set_value(self._s_end, np.array([-1.0]))
-        starts = -np.ones(self._n)
-        starts[0] = t
-        discrete_state.set_value(self._s_starts, starts)
-        discrete_state.set_value(self._s_rest, -np.ones(2))
+    def _initial_record(self, t: float) -> np.ndarray:
+        record = -np.ones(_STARTS + self._n)
+        record[_PHASE] = 0.0
+        record[_START] = t
+        record[_CODE] = RUNNING
+        record[_REASON] = REASON_NONE
+        record[_STARTS] = t
+        return record
 
-    def _update(self, context, discrete_state) -> None:
-        status = context.get_discrete_state(self._s_status).get_value()
-        if status[0] != RUNNING:
-            return
+    def record(self, context) -> np.ndarray:
+        """The judgement's state: [phase, start, status, reason, end, arm at rest since,
+        hand at rest since (-1: not at rest), phase start times (n)] (a copy)."""
+        return context.get_abstract_state(self._s).get_value().copy()
+
+    def _initialize(self, context, state):
+        state.get_mutable_abstract_state(self._s).set_value(
+            self._initial_record(context.get_time())
+        )
+
+    def _update(self, context, state):
+        r = context.get_abstract_state(self._s).get_value()
+        phase, start, status, _, _, arm_since0, hand_since0 = r[0:_STARTS].tolist()
+        if status != RUNNING:
+            return EventStatus.DidNothing()
         p = self._params.Eval(context)
+        d = self._data.Eval(context)
         t = context.get_time()
-        start = context.get_discrete_state(self._s_start).get_value()[0]
-        elapsed = t - start + _EPS_T
-        rest = context.get_discrete_state(self._s_rest).get_value()
-        arm_since, hand_since = rest[0], rest[1]
 
-        camera_ok = p.i_VFB == 0.0 or self._camera_valid.Eval(context)[0] > 0.5
-        if self._v_arm.Eval(context)[0] <= p.eps_arm and camera_ok:
-            arm_since = t if arm_since < 0.0 else arm_since
+        camera_ok = p.i_VFB == 0.0 or d.camera_valid[0] > 0.5
+        if d.v_arm_norm[0] <= p.eps_arm and camera_ok:
+            arm_since = t if arm_since0 < 0.0 else arm_since0
         else:
             arm_since = -1.0
-        if self._qdot.Eval(context)[0] <= p.eps_hnd:
-            hand_since = t if hand_since < 0.0 else hand_since
+        if d.qdot_act_norm[0] <= p.eps_hnd:
+            hand_since = t if hand_since0 < 0.0 else hand_since0
         else:
             hand_since = -1.0
-        discrete_state.set_value(self._s_rest, np.array([arm_since, hand_since]))
-        arm_rest = arm_since >= 0.0 and t - arm_since + _EPS_T >= p.settle_time
-        hand_rest = hand_since >= 0.0 and t - hand_since + _EPS_T >= p.settle_time
-
-        if elapsed < p.min_duration:
-            return
-        sealed = None
-        if p.hold_vacuum.any() or p.require_vacuum.any():
-            sealed = self._sealed.Eval(context) > 0.5
-            if not sealed[p.hold_vacuum].all():
-                self._end(discrete_state, t, FAILED, REASON_VACUUM_LOST)
-                return
-        if p.finish == FINISH_BOTH:
-            finished = arm_rest and hand_rest
-        elif p.finish == FINISH_ARM:
-            finished = arm_rest
-        elif p.finish == FINISH_HAND:
-            finished = hand_rest
-        else:
-            finished = arm_rest or hand_rest
-        if finished and sealed is not None:
-            finished = bool(sealed[p.require_vacuum].all())
-        if finished:
-            k = int(context.get_discrete_state(self._s_phase).get_value()[0]) + 1
+        outcome = None  # (code, reason) when the task ends
+        advance = False
+        if t - start + _EPS_T >= p.min_duration:
+            arm_rest = arm_since >= 0.0 and t - arm_since + _EPS_T >= p.settle_time
+            hand_rest = hand_since >= 0.0 and t - hand_since + _EPS_T >= p.settle_time
+            sealed = d.sealed > 0.5 if p.use_vacuum else None
+            if sealed is not None and not sealed[p.hold_vacuum].all():
+                outcome = (FAILED, REASON_VACUUM_LOST)
+            else:
+                if p.finish == FINISH_BOTH:
+                    finished = arm_rest and hand_rest
+                elif p.finish == FINISH_ARM:
+                    finished = arm_rest
+                elif p.finish == FINISH_HAND:
+                    finished = hand_rest
+                else:
+                    finished = arm_rest or hand_rest
+                if finished and sealed is not None:
+                    finished = bool(sealed[p.require_vacuum].all())
+                if finished:
+                    advance = True
+                elif t - start + _EPS_T >= p.timeout:
+                    reason = REASON_TIMEOUT if camera_ok else REASON_NO_CAMERA_FEATURE
+                    outcome = (FAILED, reason)
+        if not advance and outcome is None and (arm_since, hand_since) == (arm_since0, hand_since0):
+            return EventStatus.DidNothing()
+        new = r.copy()
+        new[_ARM], new[_HAND] = arm_since, hand_since
+        if advance:
+            k = int(phase) + 1
             if k >= self._n:
-                self._end(discrete_state, t, DONE, REASON_NONE)
-                return
-            discrete_state.set_value(self._s_phase, np.array([float(k)]))
-            discrete_state.set_value(self._s_start, np.array([t]))
-            discrete_state.get_mutable_value(self._s_starts)[k] = t
-            discrete_state.set_value(self._s_rest, -np.ones(2))
-        elif elapsed >= p.timeout:
-            reason = REASON_TIMEOUT if camera_ok else REASON_NO_CAMERA_FEATURE
-            self._end(discrete_state, t, FAILED, reason)
-
-    def _end(self, discrete_state, t, code, reason) -> None:
-        discrete_state.set_value(self._s_status, np.array([code, reason], dtype=float))
-        discrete_state.set_value(self._s_end, np.array([t]))
+                outcome = (DONE, REASON_NONE)
+            else:
+                new[_PHASE], new[_START] = k, t
+                new[_ARM] = new[_HAND] = -1.0
+                new[_STARTS + k] = t
+        if outcome is not None:
+            new[_CODE], new[_REASON] = outcome
+            new[_END] = t
+        state.get_mutable_abstract_state(self._s).set_value(new)
+        return EventStatus.Succeeded()
 
 
 def describe_status(status) -> str:

@@ -8,9 +8,8 @@ For single-finger suction the phase sets k_fd = k_ff = 0 and q_cmd = q_d.
 Choices where the paper is silent (documented, tested):
 
 * **Integrals reset on phase entry** (a change of the parameters' ``key``): ∫ from the phase's
-  first tick. To hold a grip across phases without a jump, a phase sets
-  ``q_d_reference: current``: its q_d is the command in force at entry (which contains the
-  previous phase's integral corrections).
+  first tick. To hold a grip across phases without a jump, a phase leaves q_d out: its q_d
+  is then the command in force at entry (which contains the previous phase's corrections).
 * **Force set-point** ``f_fng_ref`` (per finger): the paper's f_fng is kept "slightly above zero"
   with no set-point in eq. (4); here the integrand is f_fng_i − f_fng_ref_i (f_fng_ref = 0 gives
   the paper's form). Sign: with our flex convention (positive flex closes the finger,
@@ -20,16 +19,18 @@ Choices where the paper is silent (documented, tested):
   at that tick, so N ticks into a phase ∫u dt = N·dt·u for a constant u.
 * **Anti-windup**: a finger whose eq.-(4) target would leave the joint limits keeps its
   integrals unchanged that tick (conditional integration); the target is clamped to the limits.
-* **Rate limit**: the output q_cmd moves towards the eq.-(4) target at no more than the phase's
-  ``qdot_max`` per joint (a step in q_d would otherwise make eq. (1)'s q̇_cmd unbounded);
-  ``qdot_cmd`` is that limited rate, (q_cmd[k] − q_cmd[k−1]) / dt.
+* **q_d as a ramp**: at phase entry the q_d term starts from the command in force and moves
+  towards the phase's q_d at no more than ``qdot_max`` per joint (a step in q_d would otherwise
+  make eq. (1)'s q̇_cmd unbounded, and the fingers slam). The integral terms act on top of the
+  ramp without a rate limit, so a grip force that rises at contact pulls the command back at
+  once (a closing ramp is balanced when k_ff (f_fng − f_fng_ref) equals its rate).
+  ``qdot_cmd`` = (q_cmd[k] − q_cmd[k−1]) / dt.
 """
 
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
-from drake_kitting.controller.parameters import JOINT_FINGER
 from drake_kitting.station import hand_geometry as hg
 
 _NJ = hg.NUM_FINGERS * hg.FINGER_JOINTS_PER_FINGER
@@ -39,8 +40,9 @@ class HandCommandGenerator(LeafSystem):
     """Δf_fng, f_fng → q_cmd (eq. 4) and its rate q̇_cmd; the integrals are discrete state.
 
     Input ports:
-        phase_parameters (abstract), delta_f_fng (3), f_fng (3), q_act (6, rad; read once, at
-        initialisation, to start the command where the fingers are).
+        phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
+        abstraction: Δf_fng and f_fng are read from it, and q_act once, at initialisation, to
+        start the command where the fingers are).
     Output ports (from state):
         q_cmd (6, rad): finger joint targets, per finger (spread, flex).
         qdot_cmd (6, rad/s): the rate of q_cmd, for eq. (1)'s last term.
@@ -55,20 +57,21 @@ class HandCommandGenerator(LeafSystem):
     ):
         super().__init__()
         self._dt = float(control_period)
+        self._rate = 1.0 / self._dt
         self._lower = np.asarray(
             lower if lower is not None else [hg.SPREAD_LIMITS[0], hg.FLEX_LIMITS[0]] * 3, float
         )
         self._upper = np.asarray(
             upper if upper is not None else [hg.SPREAD_LIMITS[1], hg.FLEX_LIMITS[1]] * 3, float
         )
+        self._lower_list = self._lower.tolist()
+        self._upper_list = self._upper.tolist()
         q0 = np.zeros(_NJ) if initial_q is None else np.asarray(initial_q, dtype=float)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
-        self._delta_f = self.DeclareVectorInputPort("delta_f_fng", hg.NUM_FINGERS)
-        self._f = self.DeclareVectorInputPort("f_fng", hg.NUM_FINGERS)
-        self._q_act = self.DeclareVectorInputPort("q_act", _NJ)
+        self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
         self._s_q = self.DeclareDiscreteState(q0)
         self._s_qdot = self.DeclareDiscreteState(np.zeros(_NJ))
-        # Internal: [key, ∫Δf_fng (3), ∫(f_fng − f_ref) (3), q_d base (6)].
+        # Internal: [key, ∫Δf_fng (3), ∫(f_fng − f_ref) (3), q_d's ramp (6)].
         self._s_int = self.DeclareDiscreteState(np.concatenate([[0.0], np.zeros(6), q0]))
         self.DeclareStateOutputPort("q_cmd", self._s_q)
         self.DeclareStateOutputPort("qdot_cmd", self._s_qdot)
@@ -76,38 +79,77 @@ class HandCommandGenerator(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
 
     def _initialize(self, context, discrete_state) -> None:
-        q = np.clip(self._q_act.Eval(context), self._lower, self._upper)
+        q = np.clip(self._data.Eval(context).q_act, self._lower, self._upper)
         discrete_state.set_value(self._s_q, q)
         discrete_state.set_value(self._s_qdot, np.zeros(_NJ))
         discrete_state.set_value(self._s_int, np.concatenate([[0.0], np.zeros(6), q]))
 
     def _update(self, context, discrete_state) -> None:
+        # The update's output starts as a copy of the state: read it, write it in place.
         p = self._params.Eval(context)
-        q_prev = context.get_discrete_state(self._s_q).get_value()
-        x = discrete_state.get_mutable_value(self._s_int)  # starts as a copy of the state
-        if x[0] != p.key:  # phase entry: reset the integrals, fix the q_d base
-            x[0] = p.key
-            x[1:7] = 0.0
-            x[7:13] = q_prev if p.q_d_current else p.q_d
-        target = x[7:13]
+        x_arr = discrete_state.get_mutable_value(self._s_int)
+        q_arr = discrete_state.get_mutable_value(self._s_q)
+        x = x_arr.tolist()
+        q_prev = q_arr.tolist()
+        if x[0] != p.key:  # phase entry: integrals from zero, q_d's ramp from the command
+            x = [float(p.key), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *q_prev]
+        base = x[7:13]
+        goal = base if p.q_d_current else p.q_d_list
+        if not p.use_hand_integrals and base == q_prev and base == goal:
+            # On q_d, nothing to integrate (the common case): q_cmd stays as it is.
+            discrete_state.get_mutable_value(self._s_qdot)[:] = 0.0
+            return
+        if goal is not base:  # the ramp of q_d: at most qdot_max per joint
+            step = p.qdot_max * self._dt
+            for j in range(_NJ):
+                dq = goal[j] - base[j]
+                if dq > step:
+                    dq = step
+                elif dq < -step:
+                    dq = -step
+                base[j] += dq
+            x[7:13] = base
         if p.use_hand_integrals:
-            i_df = x[1:4] + self._dt * self._delta_f.Eval(context)
-            i_f = x[4:7] + self._dt * (self._f.Eval(context) - p.f_fng_ref)
-            raw = target - p.k_fd * i_df[JOINT_FINGER] + p.k_ff * i_f[JOINT_FINGER]
-            out = (raw < self._lower) | (raw > self._upper)
-            if out.any():  # conditional integration for the fingers that hit a limit
-                stuck = out.reshape(hg.NUM_FINGERS, -1).any(axis=1)
-                i_df[stuck] = x[1:4][stuck]
-                i_f[stuck] = x[4:7][stuck]
-                raw = target - p.k_fd * i_df[JOINT_FINGER] + p.k_ff * i_f[JOINT_FINGER]
-            x[1:4] = i_df
-            x[4:7] = i_f
-            target = raw
-        target = np.clip(target, self._lower, self._upper)
-        step = p.qdot_max * self._dt
-        q_new = q_prev + np.clip(target - q_prev, -step, step)
-        discrete_state.set_value(self._s_q, q_new)
-        discrete_state.set_value(self._s_qdot, (q_new - q_prev) / self._dt)
+            d = self._data.Eval(context)
+            target = self.integrate(p, x, d.delta_f_fng.tolist(), d.f_fng.tolist())
+        else:
+            target = base
+        lo, hi, rate = self._lower_list, self._upper_list, self._rate
+        q_new = [0.0] * _NJ
+        qdot = [0.0] * _NJ
+        for j in range(_NJ):
+            t = target[j]
+            if t < lo[j]:
+                t = lo[j]
+            elif t > hi[j]:
+                t = hi[j]
+            q_new[j] = t
+            qdot[j] = (t - q_prev[j]) * rate
+        x_arr[:] = x
+        q_arr[:] = q_new
+        discrete_state.get_mutable_value(self._s_qdot)[:] = qdot
+
+    def integrate(self, p, x: list, delta_f_fng, f_fng) -> list:
+        """One forward-Euler step of eq. (4)'s integrals → the unlimited eq.-(4) target.
+
+        ``x`` = [key, ∫Δf_fng (3), ∫(f_fng − f_ref) (3), q_d's ramp (6)], updated in place.
+        A finger whose target would leave the joint limits keeps its integrals (anti-windup)."""
+        dt, lo, hi = self._dt, self._lower_list, self._upper_list
+        k_fd, k_ff, f_ref = p.k_fd_list, p.k_ff_list, p.f_fng_ref_list
+        target = [0.0] * _NJ
+        for i in range(hg.NUM_FINGERS):
+            i_df = x[1 + i] + dt * delta_f_fng[i]
+            i_f = x[4 + i] + dt * (f_fng[i] - f_ref[i])
+            ja, jb = 2 * i, 2 * i + 1
+            ta = x[7 + ja] - k_fd[ja] * i_df + k_ff[ja] * i_f
+            tb = x[7 + jb] - k_fd[jb] * i_df + k_ff[jb] * i_f
+            if lo[ja] <= ta <= hi[ja] and lo[jb] <= tb <= hi[jb]:
+                x[1 + i], x[4 + i] = i_df, i_f
+            else:  # conditional integration: this finger's integrals stay
+                ta = x[7 + ja] - k_fd[ja] * x[1 + i] + k_ff[ja] * x[4 + i]
+                tb = x[7 + jb] - k_fd[jb] * x[1 + i] + k_ff[jb] * x[4 + i]
+            target[ja], target[jb] = ta, tb
+        return target
 
     def integrals(self, context) -> tuple[np.ndarray, np.ndarray]:
         """(∫Δf_fng dt, ∫(f_fng − f_fng_ref) dt) of the current phase, per finger (tests, logs)."""

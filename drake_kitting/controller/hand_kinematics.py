@@ -77,12 +77,12 @@ class FingerKinematics:
         return (hx + r * c, hy + r * s, hz - a * sf + b * cf)
 
     def pinch_centre(self, weights) -> tuple[float, float, float]:
-        """Weighted mean of the fingertips (weights summing to 1)."""
+        """Weighted mean of the large-cup lips, the pinching pads (weights summing to 1)."""
         x = y = z = 0.0
         for i in range(_N):
             w = weights[i]
             if w:
-                tx, ty, tz = self.tip(i)
+                tx, ty, tz = self.cup_lip(i, 0)
                 x += w * tx
                 y += w * ty
                 z += w * tz
@@ -96,6 +96,21 @@ class FingerKinematics:
             x -= w * self.c[i] * self.cf[i]
             y -= w * self.s[i] * self.cf[i]
             z += w * self.sf[i]
+        return (x, y, z)
+
+    def pad_tangential_direction(self, tilt_x_per_finger, tilt_y_per_finger):
+        """Σ_i (tilt_y_i z_F_i + tilt_x_i y_F_i) in P: the cups' tilts as tangential vectors.
+
+        A force F at a distance ℓ beyond the lip (along z_C, e.g. a held part touching a guide)
+        tilts the lip-centred cup by (tilt_x, tilt_y) = (ℓ/k)(−F·y_C, F·x_C); with x_C = z_F and
+        y_C = −y_F, F ∝ tilt_y z_F + tilt_x y_F."""
+        x = y = z = 0.0
+        for i in range(_N):
+            a, b = tilt_y_per_finger[i], tilt_x_per_finger[i]
+            c, s, sf = self.c[i], self.s[i], self.sf[i]
+            x += a * c * sf - b * s
+            y += a * s * sf + b * c
+            z += a * self.cf[i]
         return (x, y, z)
 
     def h_dot_tip_error(self, q_target) -> list[float]:

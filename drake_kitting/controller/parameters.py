@@ -12,7 +12,7 @@ follow ``hand_geometry.cup_names()``.
 """
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -36,6 +36,9 @@ REASON_NAMES = {
 # Reference codes of ΔX (eq. 5).
 REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT = 0, 1, 2, 3
 _REF_CODES = {"none": REF_NONE, "pick": REF_PICK, "place": REF_PLACE, "current": REF_CURRENT}
+# Frames of r_d.
+RD_WORLD, RD_TARGET, RD_PICK, RD_PLACE = 0, 1, 2, 3
+_RD_CODES = {"world": RD_WORLD, "target": RD_TARGET, "pick": RD_PICK, "place": RD_PLACE}
 # Tool point kinds.
 TOOL_PALM, TOOL_CUP, TOOL_PINCH = 0, 1, 2
 # Finishing rules of the goal judgement.
@@ -47,9 +50,6 @@ _FINISH_CODES = {
     "either": FINISH_EITHER,
 }
 
-#: Finger index of each finger joint (per finger: spread, flex).
-JOINT_FINGER = np.repeat(np.arange(hg.NUM_FINGERS), hg.FINGER_JOINTS_PER_FINGER)
-
 
 @dataclass
 class ControllerConfig:
@@ -59,16 +59,23 @@ class ControllerConfig:
     control_period: float = num(0.001, positive=True, max=0.01)
     #: eq. (6)'s k_p: pad push-in → force [N/m]. Nominal; scale errors are tolerated (§2.2.1).
     k_p: float = num(hg.PUSH_STIFFNESS, positive=True)
+    #: Our extension of eq. (6): cup tilt → tangential force [N/rad]. The paper's f_hnd uses the
+    #: push-in only (0 here gives eq. (6) exactly); a held part pushed sideways against a guide
+    #: tilts the lip-centred cups (push-in does not change), and place-by-guide-contact needs to
+    #: feel that. Nominal: tilt stiffness / a 12 mm lever; the true lever is the part's.
+    k_tilt: float = num(hg.TILT_STIFFNESS / 0.012, nonnegative=True)
     #: eq. (7)'s k_hnd: pad push-in → force [N/m].
     k_hnd: float = num(hg.PUSH_STIFFNESS, positive=True)
     #: A cup reads "sealed" at or above this vacuum [kPa] (the station reads ~60 when sealed).
     vacuum_threshold_kpa: float = num(30.0, positive=True)
     #: |v_arm| = sqrt(|v_T|² + (rotation_radius·|ω|)²) [m]: how much turning counts as motion.
     rotation_radius: float = num(0.05, nonnegative=True)
-    #: Damped least squares of x_cmd → joint rates: largest damping λ_max, applied fully at a
-    #: singularity and faded out as the smallest singular value of J rises to ``dls_threshold``.
+    #: Damped least squares of x_cmd → joint rates (``station/converters.py``): the damping
+    #: λ² = dls_damping² (1 − w/w₀)² applies while the manipulability w = |det J| of the 6x6
+    #: tool-point Jacobian is below w₀ = ``dls_manipulability`` (UR5e: w ≈ 0.06 at the home pose,
+    #: 0.005 with wrist 2 at 0.08 rad or the elbow at 0.3 rad from straight); above it, J⁻¹ exactly.
     dls_damping: float = num(0.02, positive=True)
-    dls_threshold: float = num(0.05, positive=True)
+    dls_manipulability: float = num(0.005, positive=True)
     #: Arm joint speed limits [rad/s]; a command beyond them is scaled down as a whole.
     arm_velocity_limit: list[float] = vec(6, [math.pi] * 6, positive=True)
     #: Finger joint limits [rad] (per finger: spread, flex) for q_cmd and the finger targets.
@@ -102,6 +109,10 @@ class PhaseParameters:
     r_d: np.ndarray
     q_d: np.ndarray
     q_d_current: bool
+    #: The frame r_d is given in (RD_*): its rotation is latched at phase entry.
+    r_d_frame: int
+    #: f_hnd is reported relative to its value at phase entry.
+    f_hnd_tare: bool
     eps_arm: float
     eps_hnd: float
     K_fh: np.ndarray
@@ -113,12 +124,14 @@ class PhaseParameters:
     K_cam: np.ndarray
     f_fng_ref: np.ndarray
     reference: int
-    #: X_RT* = the phase's offset: the target tool frame T* in the reference frame R.
+    #: X_RT* = the phase's offset: the target tool frame T* in the reference frame R (or, with
+    #: offset_in_part, the offset applied in the given part frame before the grasp frame).
     X_RT: RigidTransform
+    offset_in_part: bool
     tool_kind: int
     tool_finger: int
     tool_cup: int
-    #: Weights of the fingertips averaged into the pinch centre (sum 1).
+    #: Weights of the large-cup lips averaged into the pinch centre (sum 1).
     pinch_weights: np.ndarray
     suction: np.ndarray
     camera_enable: np.ndarray
@@ -136,6 +149,13 @@ class PhaseParameters:
     use_xa: bool = True
     use_hv: bool = True
     use_hand_integrals: bool = True
+    use_vacuum: bool = True
+    # Plain-float copies for the tick (Python arithmetic on 3-6 floats beats NumPy's overhead).
+    pinch_weights_list: tuple = (1 / 3, 1 / 3, 1 / 3)
+    q_d_list: list = field(default_factory=lambda: [0.0] * 6)
+    k_fd_list: list = field(default_factory=lambda: [0.0] * 6)
+    k_ff_list: list = field(default_factory=lambda: [0.0] * 6)
+    f_fng_ref_list: list = field(default_factory=lambda: [0.0] * 3)
 
     @classmethod
     def from_phase(cls, index: int, name: str, phase: Phase) -> "PhaseParameters":
@@ -152,16 +172,18 @@ class PhaseParameters:
             kind = TOOL_CUP
             k = hg.cup_names().index(phase.tool_point)
             tool_finger, tool_cup = divmod(k, hg.CUPS_PER_FINGER)
-        weights = np.zeros(hg.NUM_FINGERS)
-        weights[[f - 1 for f in phase.pinch_fingers]] = 1.0 / len(phase.pinch_fingers)
+        weights = np.asarray(phase.pinch_weights, dtype=float)
+        weights = weights / weights.sum()
         return cls(
             index=index,
             name=name,
             key=index + 1,
             hold=False,
             r_d=np.array(phase.r_d, dtype=float),
-            q_d=np.array(phase.q_d, dtype=float),
-            q_d_current=phase.q_d_reference == "current",
+            q_d=np.array(phase.q_d if phase.q_d is not None else [0.0] * 6, dtype=float),
+            q_d_current=phase.q_d is None,
+            r_d_frame=_RD_CODES[phase.r_d_frame],
+            f_hnd_tare=bool(phase.f_hnd_tare),
             eps_arm=float(phase.eps_arm),
             eps_hnd=float(phase.eps_hnd),
             K_fh=K_fh,
@@ -174,6 +196,7 @@ class PhaseParameters:
             f_fng_ref=np.array(phase.f_fng_ref, dtype=float),
             reference=_REF_CODES[phase.reference],
             X_RT=_pose6(phase.offset),
+            offset_in_part=phase.offset_frame == "part",
             tool_kind=kind,
             tool_finger=tool_finger,
             tool_cup=tool_cup,
@@ -193,6 +216,12 @@ class PhaseParameters:
             use_xa=bool(np.any(K_xa)) and (phase.reference != "none" or phase.i_VFB == 1),
             use_hv=phase.is_hv == 1,
             use_hand_integrals=bool(np.any(k_fd) or np.any(k_ff)),
+            use_vacuum=bool(phase.require_vacuum or phase.hold_vacuum),
+            pinch_weights_list=tuple(weights.tolist()),
+            q_d_list=[float(v) for v in phase.q_d] if phase.q_d is not None else [0.0] * 6,
+            k_fd_list=k_fd.tolist(),
+            k_ff_list=k_ff.tolist(),
+            f_fng_ref_list=[float(v) for v in phase.f_fng_ref],
         )
 
     def make_hold(self, num_phases: int) -> "PhaseParameters":
@@ -214,10 +243,15 @@ class PhaseParameters:
             camera_enable=np.zeros(1),
             reference=REF_NONE,
             q_d_current=True,
+            r_d_frame=RD_WORLD,
+            f_hnd_tare=False,
             use_fh=False,
             use_xa=False,
             use_hv=False,
             use_hand_integrals=False,
+            use_vacuum=False,
+            k_fd_list=[0.0] * 6,
+            k_ff_list=[0.0] * 6,
         )
 
 

@@ -45,7 +45,7 @@ from drake_kitting.station import hand_geometry as hg
 DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
 
 REFERENCES = ("none", "pick", "place", "current")
-Q_D_REFERENCES = ("given", "current")
+R_D_FRAMES = ("world", "target", "pick", "place")
 FINISH_RULES = ("both", "arm", "hand", "either")
 TOOL_POINTS = ("palm", "pinch_centre", *hg.cup_names())
 
@@ -78,7 +78,9 @@ class Phase:
     Paper parameters (subscript Φ in eqs. 1, 4, 5):
 
     * ``r_d``: the arm's target velocity of eq. (1) [m/s, rad/s], world frame.
-    * ``q_d``: finger joint targets of eq. (4) [rad], per finger (spread, flex).
+    * ``q_d``: finger joint targets of eq. (4) [rad], per finger (spread, flex). Omitted (or
+      null): the finger command in force at phase entry, so the fingers carry on as they are
+      (holding a grip without a jump: it contains the previous phase's integral corrections).
     * ``eps_arm``, ``eps_hnd``: goal tolerances on |v_arm| [m/s] and |q̇_act| [rad/s] (§2.3.3).
     * ``K_fh``, ``K_xa``: unit-conversion gains of eq. (1) (f_hnd → velocity, Δx → velocity).
     * ``is_hv``: 1 = the arm follows the fingertips' motion (last term of eq. 1).
@@ -95,10 +97,19 @@ class Phase:
       approach, i.e. down for a hand pointing down). ``offset`` = [x, y, z (m), roll, pitch,
       yaw (deg)] of the target tool frame in R: ``z: -0.05`` is 5 cm back along the approach
       (above the target). The tool frame T has the palm's axes, at the tool point.
+      ``offset_frame: part`` applies the offset in the given part pose's frame instead (before
+      the grasp frame: T* = X_W,part · offset · X_part,G), so that e.g. "12 mm off the guide's
+      walls" means the same for every part whatever its grasp yaw (pick / place only).
+    * ``r_d_frame``: the axes r_d is given in: ``world`` (default), ``target`` (the target tool
+      frame T*; needs a reference), ``pick`` or ``place`` (the given part pose's axes: e.g.
+      "towards the guide's corner", -x and -y of the seat, whatever the fixture's yaw).
+      The rotation is read at phase entry.
+    * ``f_hnd_tare``: report f_hnd relative to its value at phase entry (a held part's weight
+      and the pads' set then read zero: "zero without contact" holds again).
     * ``tool_point``: the hand point aligned with the target: a cup's lip centre (a cup name),
-      ``pinch_centre`` (mean fingertip of ``pinch_fingers``) or ``palm`` (palm face centre).
-    * ``q_d_reference``: ``given`` (q_d above) or ``current`` (the finger command in force at
-      phase entry, so the fingers carry on holding without a jump).
+      ``pinch_centre`` (the mean of the fingers' large-cup lips — the pinching pads — weighted
+      by ``pinch_weights``; the default [0.25, 0.25, 0.5] is the middle between the parallel
+      pair 1-2 and finger 3) or ``palm`` (the palm face's centre).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
       integrand is f_fng_i − f_fng_ref_i (the paper's form is f_fng_ref = 0).
     * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
@@ -118,7 +129,7 @@ class Phase:
     description: str = ""
     # The paper's parameters.
     r_d: list[float] = vec(6)
-    q_d: list[float] = vec(6)
+    q_d: list[float] | None = field(default=None, metadata={"shape": (6,)})
     eps_arm: float = num(0.003, positive=True)
     eps_hnd: float = num(0.02, positive=True)
     K_fh: list[list[float]] = gain6()
@@ -129,10 +140,12 @@ class Phase:
     i_VFB: int = flag(0)
     # What a real phase needs.
     reference: str = field(default="none", metadata={"choices": REFERENCES})
+    r_d_frame: str = field(default="world", metadata={"choices": R_D_FRAMES})
+    f_hnd_tare: bool = False
     offset: list[float] = vec(6)
+    offset_frame: str = field(default="reference", metadata={"choices": ("reference", "part")})
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
-    pinch_fingers: list[int] = field(default_factory=lambda: [1, 2, 3])
-    q_d_reference: str = field(default="given", metadata={"choices": Q_D_REFERENCES})
+    pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
     f_fng_ref: list[float] = vec(3)
     K_cam: list[list[float]] = gain6()
     suction: list[str] = field(default_factory=list)
@@ -246,12 +259,12 @@ def _validate_phase(phase: Phase, file, path) -> None:
                 raise InputError(
                     file, f"{path}.{name}[{k}]", f"unknown cup {cup!r} (known: {sorted(cups)})"
                 )
-    fingers = phase.pinch_fingers
-    if not fingers or len(set(fingers)) != len(fingers):
-        raise InputError(file, f"{path}.pinch_fingers", "must list distinct fingers")
-    for k, f in enumerate(fingers):
-        if f not in (1, 2, 3):
-            raise InputError(file, f"{path}.pinch_fingers[{k}]", f"must be 1, 2 or 3, got {f!r}")
+    if sum(phase.pinch_weights) <= 0.0:
+        raise InputError(file, f"{path}.pinch_weights", "must not all be zero")
+    if phase.r_d_frame == "target" and phase.reference == "none":
+        raise InputError(file, f"{path}.r_d_frame", "'target' needs a reference other than 'none'")
+    if phase.offset_frame == "part" and phase.reference not in ("pick", "place"):
+        raise InputError(file, f"{path}.offset_frame", "'part' needs reference pick or place")
     if phase.timeout <= phase.min_duration:
         raise InputError(
             file,

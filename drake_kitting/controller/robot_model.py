@@ -68,7 +68,6 @@ class RobotModel:
         self.position_upper = np.array([j.position_upper_limits()[0] for j in joints])
         self.velocity_limit = np.array([j.velocity_upper_limits()[0] for j in joints])
         self._kV = JacobianWrtVariable.kV
-        self._J = np.zeros((6, 6))
 
     @property
     def context(self):
@@ -81,13 +80,19 @@ class RobotModel:
         """X_WP at the arm positions last set."""
         return self.plant.CalcRelativeTransform(self._context, self._world, self._palm)
 
-    def point_jacobian(self, p_PT) -> np.ndarray:
+    def palm_pose_matrix(self) -> np.ndarray:
+        """X_WP as a 4x4 array (one call less than ``palm_pose`` + rotation + translation)."""
+        return self.plant.CalcRelativeTransform(
+            self._context, self._world, self._palm
+        ).GetAsMatrix4()
+
+    def point_jacobian(self, p_PT, out: np.ndarray | None = None) -> np.ndarray:
         """6x6 arm Jacobian of point T (fixed in the palm, at ``p_PT`` in P): rows
-        ``[v_WT; ω_WP]`` in world, columns the arm joints. The array is reused between calls."""
+        ``[v_WT; ω_WP]`` in world, columns the arm joints; written into ``out`` if given."""
         J = self.plant.CalcJacobianSpatialVelocity(
             self._context, self._kV, self._palm, p_PT, self._world, self._world
         )
-        out = self._J
+        out = np.empty((6, 6)) if out is None else out
         out[0:3] = J[3:6, self._cols]
         out[3:6] = J[0:3, self._cols]
         return out

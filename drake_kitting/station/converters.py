@@ -13,99 +13,98 @@ Twists are ``[v; ω]`` (linear first), world frame, as everywhere in the abstrac
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
+from pydrake.systems.primitives import Saturation
 
 from drake_kitting.controller.parameters import ControllerConfig
-from drake_kitting.controller.robot_model import RobotModel
 from drake_kitting.station import hand_geometry as hg
 
+try:  # NumPy's LAPACK gufuncs without the np.linalg wrappers: ~1.5 µs instead of ~10 µs.
+    from numpy.linalg import _umath_linalg
 
-def damped_pseudo_inverse_apply(J, x, damping: float, threshold: float) -> np.ndarray:
-    """q̇ = J^# x with singularity-robust damping (Nakamura & Hanafusa; Chiaverini 1997).
+    _det, _solve = _umath_linalg.det, _umath_linalg.solve1
+    _det(np.eye(2)), _solve(np.eye(2), np.ones(2))
+except Exception:  # pragma: no cover - another NumPy layout: the public API
+    _det, _solve = np.linalg.det, np.linalg.solve
 
-    J = U Σ Vᵀ; q̇ = Σ_k σ_k / (σ_k² + λ²) · v_k (u_kᵀ x), with λ² = λ_max² (1 − (σ_min/ε)²)
-    when the smallest singular value σ_min < ε (``threshold``) and 0 otherwise: the exact
-    inverse away from singularities, bounded joint rates (≤ |x| / (2 λ_max)) at them.
+_DIAG = np.diag_indices(6)
+
+
+def dls_joint_rates(J: np.ndarray, x: np.ndarray, damping: float, w0: float) -> np.ndarray:
+    """q̇ ≈ J⁻¹ x, singularity-robust (Nakamura & Hanafusa 1986 damped least squares).
+
+    w = |det J| (the manipulability of a square J). For w ≥ w0: q̇ = J⁻¹ x exactly. Below:
+    q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ x with λ² = damping² (1 − w/w0)², continuous at w0 and bounded at a
+    singularity (|q̇| ≤ |x| / (2 damping) along the lost direction).
     """
-    U, s, Vt = np.linalg.svd(J)
-    s_min = s[-1]
-    lam2 = damping * damping * (1.0 - (s_min / threshold) ** 2) if s_min < threshold else 0.0
-    return Vt.T @ ((s / (s * s + lam2)) * (U.T @ x))
+    w = abs(float(_det(J)))
+    if w >= w0:
+        return _solve(J, x)
+    lam = damping * (1.0 - w / w0)
+    A = J @ J.T
+    A[_DIAG] += lam * lam
+    return J.T @ _solve(A, x)
 
 
 class TwistToJointRates(LeafSystem):
     """x_cmd → arm joint rates through the arm Jacobian at the tool point (eq. 3's J⁻¹).
 
-    Input ports: x_cmd (6, ``[v; ω]`` world, m/s, rad/s), arm_position (6, rad),
-    tool_point (3: the tool point in the palm frame, m).
+    Input ports: x_cmd (6, ``[v; ω]`` world, m/s, rad/s), abstract_data (the abstraction's bus;
+    its ``jacobian`` is read: the 6x6 arm Jacobian of the tool point, rows ``[v; ω]`` in world,
+    computed once per tick from the controller's robot model at this tick's arm encoders — a
+    second model evaluation here would cost ~10 µs of the 100 µs tick).
     Output port: arm_joint_rate_command (6, rad/s), held between control ticks (state).
 
-    Damped least squares on ``MultibodyPlant.CalcJacobianSpatialVelocity`` (see
-    :func:`damped_pseudo_inverse_apply`), then, if any joint would exceed its speed limit, the
-    whole vector is scaled down (the tool keeps its direction of motion). Drake's
-    ``DoDifferentialInverseKinematics`` was measured on this machine at ~70-80 µs per call
-    (it solves a QP), most of the 100 µs budget of the whole controller tick, so it is not
-    used here.
+    Damped least squares (:func:`dls_joint_rates`) on the Jacobian of
+    ``MultibodyPlant.CalcJacobianSpatialVelocity`` (in ``controller/robot_model.py``), then, if
+    any joint would exceed its speed limit, the whole vector is scaled down (the tool keeps its
+    direction of motion). Drake's ``DoDifferentialInverseKinematics`` was measured on this
+    machine at ~70-80 µs per call (it solves a QP): most of the 100 µs budget of the whole
+    controller tick, so it is not used here.
     """
 
-    def __init__(
-        self,
-        robot_model: RobotModel | None = None,
-        config: ControllerConfig | None = None,
-    ):
+    def __init__(self, config: ControllerConfig | None = None, velocity_limit=None):
         super().__init__()
         c = config or ControllerConfig()
-        self._model = robot_model or RobotModel()
         self._damping = float(c.dls_damping)
-        self._threshold = float(c.dls_threshold)
-        self._v_max = np.minimum(
-            np.asarray(c.arm_velocity_limit, float), self._model.velocity_limit
-        )
+        self._w0 = float(c.dls_manipulability)
+        limit = np.asarray(c.arm_velocity_limit, dtype=float)
+        if velocity_limit is not None:
+            limit = np.minimum(limit, np.asarray(velocity_limit, dtype=float))
+        self._inv_v_max_list = (1.0 / limit).tolist()
         self._x_cmd = self.DeclareVectorInputPort("x_cmd", 6)
-        self._q = self.DeclareVectorInputPort("arm_position", 6)
-        self._tool = self.DeclareVectorInputPort("tool_point", 3)
+        self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
         self._s = self.DeclareDiscreteState(np.zeros(6))
         self.DeclareStateOutputPort("arm_joint_rate_command", self._s)
         self.DeclarePeriodicDiscreteUpdateEvent(c.control_period, 0.0, self._update)
 
-    def joint_rates(self, q, p_PT, x_cmd) -> np.ndarray:
-        """The conversion itself (also used by tests)."""
-        model = self._model
-        model.set_arm_positions(q)
-        qdot = damped_pseudo_inverse_apply(
-            model.point_jacobian(p_PT), x_cmd, self._damping, self._threshold
-        )
-        ratio = float(np.max(np.abs(qdot) / self._v_max))
+    def joint_rates(self, J: np.ndarray, x_cmd: np.ndarray) -> np.ndarray:
+        """The conversion itself: DLS, then uniform scaling into the joint speed limits."""
+        qdot = dls_joint_rates(J, x_cmd, self._damping, self._w0)
+        inv = self._inv_v_max_list
+        ratio = max(abs(v) * inv[j] for j, v in enumerate(qdot.tolist()))
         if ratio > 1.0:
             qdot /= ratio
         return qdot
 
     def _update(self, context, discrete_state) -> None:
-        discrete_state.set_value(
-            self._s,
-            self.joint_rates(
-                self._q.Eval(context), self._tool.Eval(context), self._x_cmd.Eval(context)
-            ),
+        J = self._data.Eval(context).jacobian
+        discrete_state.get_mutable_value(self._s)[:] = self.joint_rates(
+            J, self._x_cmd.Eval(context)
         )
 
 
-class FingerTargets(LeafSystem):
-    """q_cmd → finger_position_command (6, rad), clamped to the finger joint limits."""
+class FingerTargets(Saturation):
+    """q_cmd → finger joint targets (6, rad), clamped to the finger joint limits.
+
+    A Drake ``Saturation`` (C++: no Python on the per-step path); its ports are Saturation's
+    ``u0`` (q_cmd) and ``y0`` (the targets); the controller exports ``y0`` as
+    ``finger_position_command``."""
 
     def __init__(self, config: ControllerConfig | None = None):
-        super().__init__()
         c = config or ControllerConfig()
-        self._lower = np.asarray(c.finger_lower, dtype=float)
-        self._upper = np.asarray(c.finger_upper, dtype=float)
-        self._q_cmd = self.DeclareVectorInputPort("q_cmd", 2 * hg.NUM_FINGERS)
-        self.DeclareVectorOutputPort(
-            "finger_position_command",
-            2 * hg.NUM_FINGERS,
-            self._calc,
-            {self.input_port_ticket(self._q_cmd.get_index())},
+        super().__init__(
+            np.asarray(c.finger_lower, dtype=float), np.asarray(c.finger_upper, dtype=float)
         )
-
-    def _calc(self, context, output) -> None:
-        output.SetFromVector(np.clip(self._q_cmd.Eval(context), self._lower, self._upper))
 
 
 class SuctionCommands(LeafSystem):

@@ -1,0 +1,335 @@
+# The shared control-phase library (Abe et al. §2.3.4): every phase once, by name.
+# Tasks (phases/tasks/*.yaml) are ordered lists of these names. Schema and conventions:
+# drake_kitting/controller/phases.py (class Phase). In short:
+#   * 6-vectors and 6x6 gains: [x, y, z, rx, ry, rz], world frame, m, m/s, rad, rad/s.
+#     A gain may be a scalar, 6 entries (the diagonal) or a 6x6 matrix.
+#   * Finger vectors (q_d, k_fd, k_ff): per finger (spread, flex) [rad], fingers 1, 2, 3.
+#     A phase without q_d keeps the finger command it starts with.
+#     Positive flex closes a finger; -1.5708 (-90 deg) turns its cups to face down (suction),
+#     -2.0944 (-120 deg) stows it out of the way; spread 1.0472 (60 deg) on fingers 1 and 2 makes
+#     them parallel, facing finger 3 (three-finger pinch); spread -0.5236 (-30 deg) on fingers 1
+#     and 2 makes them face each other (two-finger pinch).
+#   * offset: [x, y, z (m), roll, pitch, yaw (deg)] of the target tool frame in the reference
+#     frame, whose +z is the approach (down): z -0.04 = 40 mm above. With offset_frame: part the
+#     offset is in the given part pose's frame (+z up): z 0.02 = 20 mm above the seat.
+#   * k_ff on a flex joint is negative: the finger closes while its pad force is below
+#     f_fng_ref and opens while above (eq. 4 with a set-point, see hand_command_generator.py).
+#
+# FIRST VERSION, NOT TUNED: the structure of the four grasp methods' tasks with plausible
+# values. Cycle time and accuracy tuning belong to the kitting task issue.
+
+defaults:
+  eps_arm: 0.004
+  eps_hnd: 0.05
+  min_duration: 0.03
+  settle_time: 0.01
+  timeout: 3.0
+  v_max: 0.8
+  w_max: 3.0
+  qdot_max: 4.0
+
+phases:
+  # ------------------------------------------------------------------ suction, finger 3's cups
+  approach_pick_large_cup: &approach_pick_suction
+    description: over the given pick pose, 40 mm above, finger 3's cups turned down
+    reference: pick
+    offset: [0, 0, -0.04, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    eps_arm: 0.01
+    v_max: 1.0
+  approach_pick_small_cup:
+    <<: *approach_pick_suction
+    tool_point: finger_3_cup_small
+
+  descend_to_part_large_cup: &descend_suction
+    description: lower onto the part until the pad's push-in balances the descent (eq. 1)
+    reference: pick
+    tool_point: finger_3_cup_large
+    r_d: [0, 0, -0.08, 0, 0, 0]
+    K_xa: [10, 10, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.08, 0, 0, 0]
+    suction: [finger_3_cup_large]
+    settle_time: 0.02
+    timeout: 2.0
+  descend_to_part_small_cup:
+    <<: *descend_suction
+    tool_point: finger_3_cup_small
+    K_fh: [0, 0, 0.16, 0, 0, 0]
+    suction: [finger_3_cup_small]
+
+  suck_large_cup: &suck
+    description: keep pressing gently until the cup reads sealed
+    reference: current
+    tool_point: finger_3_cup_large
+    r_d: [0, 0, -0.02, 0, 0, 0]
+    K_xa: [10, 10, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.02, 0, 0, 0]
+    suction: [finger_3_cup_large]
+    require_vacuum: [finger_3_cup_large]
+    finish: arm
+    timeout: 0.6
+  suck_small_cup:
+    <<: *suck
+    tool_point: finger_3_cup_small
+    K_fh: [0, 0, 0.04, 0, 0, 0]
+    suction: [finger_3_cup_small]
+    require_vacuum: [finger_3_cup_small]
+
+  lift_large_cup: &lift_suction
+    description: lift 60 mm, holding the vacuum
+    reference: current
+    offset: [0, 0, -0.06, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    K_xa: [10, 10, 10, 8, 8, 8]
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.01
+    v_max: 0.6
+  lift_small_cup:
+    <<: *lift_suction
+    tool_point: finger_3_cup_small
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+
+  approach_place_large_cup: &approach_place_suction
+    description: over the given seat, 12 mm off the guide's walls, 20 mm above
+    reference: place
+    offset_frame: part
+    offset: [0.012, 0.012, 0.02, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    K_xa: [10, 10, 10, 8, 8, 8]
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.01
+    v_max: 1.0
+  approach_place_small_cup:
+    <<: *approach_place_suction
+    tool_point: finger_3_cup_small
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+
+  descend_to_guide_bottom_large_cup: &guide_bottom_suction
+    description: lower the held part until it rests on the seat (tared force balances descent)
+    reference: place
+    offset_frame: part
+    offset: [0.012, 0.012, 0, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    r_d: [0, 0, -0.05, 0, 0, 0]
+    K_xa: [10, 10, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.1, 0, 0, 0]
+    f_hnd_tare: true
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    settle_time: 0.02
+    timeout: 2.0
+  descend_to_guide_bottom_small_cup:
+    <<: *guide_bottom_suction
+    tool_point: finger_3_cup_small
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+
+  slide_into_guide_corner_large_cup: &guide_corner_suction
+    description: push the part towards the guide's corner (-x, -y of the seat) until it stops
+    reference: place
+    tool_point: finger_3_cup_large
+    r_d_frame: place
+    r_d: [-0.02, -0.02, -0.005, 0, 0, 0]
+    K_xa: [0, 0, 0, 8, 8, 8]
+    K_fh: [0.15, 0.15, 0.05, 0, 0, 0]
+    f_hnd_tare: true
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.003
+    settle_time: 0.03
+    timeout: 2.0
+  slide_into_guide_corner_small_cup:
+    <<: *guide_corner_suction
+    tool_point: finger_3_cup_small
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+
+  release_suction:
+    description: valves shut, hold still while the cup vents
+    reference: current
+    K_xa: [10, 10, 10, 8, 8, 8]
+    min_duration: 0.1
+    finish: arm
+
+  retreat:
+    description: back 50 mm along the approach, clear of the part
+    reference: current
+    offset: [0, 0, -0.05, 0, 0, 0]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    eps_arm: 0.01
+
+  # ------------------------------------------------ small part: place on the guide mark (camera)
+  approach_guide_mark:
+    description: camera over the guide mark's expected place, 80 mm above the seat
+    reference: place
+    offset_frame: part
+    offset: [0.04, 0.105, 0.08, 0, 0, 0]
+    tool_point: finger_3_cup_small
+    K_xa: [10, 10, 10, 8, 8, 8]
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+    eps_arm: 0.01
+  align_to_guide_mark:
+    description: visual feedback (eq. 5, i_VFB = 1) until the mark is centred in the image
+    reference: current
+    i_VFB: 1
+    tool_point: finger_3_cup_small
+    # pixels -> metres at about 0.1 m depth (focal length ~156 px at 320x240, 75 deg fov).
+    K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
+    K_xa: [6, 6, 0, 0, 0, 4]
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+    eps_arm: 0.002
+    settle_time: 0.05
+    min_duration: 0.05
+    timeout: 2.0
+
+  # ------------------------------------------------------------------- three-finger pinch (2 vs 1)
+  approach_pick_pinch_3: &approach_pick_pinch
+    description: over the given grasp point, 30 mm above, 1 and 2 parallel facing 3, open
+    reference: pick
+    offset: [0, 0, -0.03, 0, 0, 0]
+    tool_point: pinch_centre
+    pinch_weights: [0.25, 0.25, 0.5]
+    q_d: [1.0472, -0.733, 1.0472, -0.733, 0, -0.733]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    eps_arm: 0.01
+    v_max: 1.0
+  descend_to_pinch_3: &descend_pinch
+    description: lower the open fingers until the pads are level with the grasp point
+    reference: pick
+    tool_point: pinch_centre
+    pinch_weights: [0.25, 0.25, 0.5]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    eps_arm: 0.003
+    v_max: 0.3
+  close_pinch_3: &close_pinch
+    description: close until each finger's pads read f_fng_ref; the arm follows the tips (is_hv)
+    reference: current
+    tool_point: pinch_centre
+    pinch_weights: [0.25, 0.25, 0.5]
+    q_d: [1.0472, 0.6, 1.0472, 0.6, 0, 0.6]
+    K_xa: [10, 10, 0, 8, 8, 8]
+    is_hv: 1
+    k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
+    k_ff: [0, -1500, 0, -1500, 0, -1500]
+    # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
+    f_fng_ref: [0.00075, 0.00075, 0.0015]
+    qdot_max: 2.0
+    min_duration: 0.1
+    eps_arm: 0.01
+    eps_hnd: 0.1
+    finish: both
+    timeout: 2.0
+  lift_pinch_3: &lift_pinch
+    description: lift 60 mm, still regulating the grip
+    reference: current
+    offset: [0, 0, -0.06, 0, 0, 0]
+    tool_point: pinch_centre
+    pinch_weights: [0.25, 0.25, 0.5]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
+    k_ff: [0, -1500, 0, -1500, 0, -1500]
+    # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
+    f_fng_ref: [0.00075, 0.00075, 0.0015]
+    eps_arm: 0.01
+    eps_hnd: 0.3
+    finish: arm
+    v_max: 0.6
+  approach_place_pinch_3: &approach_place_pinch
+    <<: *lift_pinch
+    description: over the given seat, 12 mm off the guide's walls, 20 mm above
+    reference: place
+    offset_frame: part
+    offset: [0.012, 0.012, 0.02, 0, 0, 0]
+    v_max: 1.0
+  descend_to_guide_bottom_pinch_3: &guide_bottom_pinch
+    <<: *lift_pinch
+    description: lower the held part until it rests on the seat
+    reference: place
+    offset_frame: part
+    offset: [0.012, 0.012, 0, 0, 0, 0]
+    r_d: [0, 0, -0.04, 0, 0, 0]
+    K_xa: [10, 10, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.1, 0, 0, 0]
+    f_hnd_tare: true
+    eps_arm: 0.003
+    settle_time: 0.02
+    timeout: 2.0
+  slide_into_guide_corner_pinch_3: &guide_corner_pinch
+    <<: *lift_pinch
+    description: push the part towards the guide's corner until it stops
+    reference: place
+    offset: [0, 0, 0, 0, 0, 0]
+    r_d_frame: place
+    r_d: [-0.02, -0.02, -0.005, 0, 0, 0]
+    K_xa: [0, 0, 0, 8, 8, 8]
+    K_fh: [0.15, 0.15, 0.05, 0, 0, 0]
+    f_hnd_tare: true
+    eps_arm: 0.003
+    settle_time: 0.03
+    timeout: 2.0
+  open_pinch_3: &open_pinch
+    description: open the fingers; the arm holds
+    reference: current
+    tool_point: palm
+    q_d: [1.0472, -0.733, 1.0472, -0.733, 0, -0.733]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    finish: hand
+    min_duration: 0.05
+
+  # ------------------------------------------------------- two-finger pinch (1 and 2 face to face)
+  approach_pick_pinch_2:
+    <<: *approach_pick_pinch
+    description: over the given grasp point, 30 mm above, 1 and 2 facing each other, 3 stowed
+    # The closing axis is y_P: turn the tool frame 90 deg so that it lies along the grasp's x_G.
+    offset: [0, 0, -0.03, 0, 0, 90]
+    pinch_weights: [0.5, 0.5, 0]
+    q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]
+  descend_to_pinch_2:
+    <<: *descend_pinch
+    offset: [0, 0, 0, 0, 0, 90]
+    pinch_weights: [0.5, 0.5, 0]
+  close_pinch_2:
+    <<: *close_pinch
+    f_fng_ref: [0.0015, 0.0015, 0]
+    pinch_weights: [0.5, 0.5, 0]
+    q_d: [-0.5236, 0.6, -0.5236, 0.6, 0, -2.0944]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0]
+    k_ff: [0, -1500, 0, -1500, 0, 0]
+  lift_pinch_2: &lift_pinch_2
+    <<: *lift_pinch
+    f_fng_ref: [0.0015, 0.0015, 0]
+    pinch_weights: [0.5, 0.5, 0]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0]
+    k_ff: [0, -1500, 0, -1500, 0, 0]
+  approach_place_pinch_2:
+    f_fng_ref: [0.0015, 0.0015, 0]
+    <<: *approach_place_pinch
+    offset: [0.012, 0.012, 0.02, 0, 0, 90]
+    pinch_weights: [0.5, 0.5, 0]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0]
+    k_ff: [0, -1500, 0, -1500, 0, 0]
+  descend_to_guide_bottom_pinch_2:
+    f_fng_ref: [0.0015, 0.0015, 0]
+    <<: *guide_bottom_pinch
+    offset: [0.012, 0.012, 0, 0, 0, 90]
+    pinch_weights: [0.5, 0.5, 0]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0]
+    k_ff: [0, -1500, 0, -1500, 0, 0]
+  slide_into_guide_corner_pinch_2:
+    f_fng_ref: [0.0015, 0.0015, 0]
+    <<: *guide_corner_pinch
+    offset: [0, 0, 0, 0, 0, 90]
+    pinch_weights: [0.5, 0.5, 0]
+    k_fd: [0, 0.5, 0, 0.5, 0, 0]
+    k_ff: [0, -1500, 0, -1500, 0, 0]
+  open_pinch_2:
+    <<: *open_pinch
+    q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]

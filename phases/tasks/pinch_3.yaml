@@ -1,0 +1,12 @@
+# Three-finger pinch (fingers 1 and 2 parallel, opposing 3; e.g. the PCB), placed by guide
+# contact, the grip regulated by eq. (4) throughout.
+phases:
+  - approach_pick_pinch_3
+  - descend_to_pinch_3
+  - close_pinch_3
+  - lift_pinch_3
+  - approach_place_pinch_3
+  - descend_to_guide_bottom_pinch_3
+  - slide_into_guide_corner_pinch_3
+  - open_pinch_3
+  - retreat

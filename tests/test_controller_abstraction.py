@@ -1,0 +1,258 @@
+"""The abstraction block (eqs. 5-7 and the goal-attainment data) against hand-computed values.
+
+Expected values are computed here from ``hand_geometry`` (an independent implementation of the
+finger kinematics) and Drake's own RigidTransform algebra, not from the block's helpers.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.common.value import AbstractValue, Value
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.systems.analysis import Simulator
+
+from drake_kitting.controller.abstraction import Abstraction
+from drake_kitting.controller.parameters import ControllerConfig, PhaseParameters
+from drake_kitting.controller.phases import phase_from_data
+from drake_kitting.controller.robot_model import RobotModel, make_controller_plant
+from drake_kitting.station import hand_geometry as hg
+
+Q_ARM = np.array([0.2, -1.7, 1.8, -1.6, -1.5, 0.3])
+Q_FINGERS = np.array([0.1, -1.2, -0.2, 0.4, 0.3, -1.5708])
+PICK = RigidTransform(RollPitchYaw(0.01, -0.02, 0.4), [0.5, -0.25, 0.03])
+PLACE = RigidTransform(RollPitchYaw(0.0, 0.02, -0.3), [0.45, 0.2, 0.02])
+GRASP = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.2), [0.01, 0.0, 0.03])
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return make_controller_plant()
+
+
+def params(key_index=0, **fields):
+    phase = phase_from_data(fields, "<test>", "phases.p")
+    return PhaseParameters.from_phase(key_index, "p", phase)
+
+
+def make(plant, p, config=None, **inputs):
+    block = Abstraction(RobotModel(plant), config or ControllerConfig(k_tilt=0.0))
+    context = block.CreateDefaultContext()
+    values = dict(
+        arm_position=Q_ARM,
+        arm_velocity=np.zeros(6),
+        finger_position=Q_FINGERS,
+        finger_velocity=np.zeros(6),
+        pad_readings=np.zeros(18),
+        suction_pressure=np.zeros(6),
+        camera_features=np.zeros(4),
+        q_cmd=Q_FINGERS,
+    )
+    values.update(inputs)
+    for name, v in values.items():
+        block.GetInputPort(name).FixValue(context, np.asarray(v, dtype=float))
+    block.GetInputPort("phase_parameters").FixValue(context, Value[object](p))
+    for name, X in (("pick_pose", PICK), ("place_pose", PLACE), ("grasp_point", GRASP)):
+        block.GetInputPort(name).FixValue(context, AbstractValue.Make(X))
+    return block, context
+
+
+def out(block, context, name):
+    return np.asarray(block.GetOutputPort(name).Eval(context))
+
+
+def palm_pose(plant, q=Q_ARM) -> RigidTransform:
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, plant.GetModelInstanceByName("ur5e"), q)
+    return plant.CalcRelativeTransform(context, plant.world_frame(), plant.GetFrameByName("palm"))
+
+
+def lip(i, j, q=Q_FINGERS):
+    R, p = hg.cup_pose_in_palm(i, j, q[2 * i], q[2 * i + 1])
+    return p + hg.CUP_HEIGHT[j] * R[:, 2]
+
+
+def test_f_hnd_eq6_averages_k_p_n_p_over_the_pads(plant):
+    push = np.array([0.002, 0.0005, 0.0, 0.003, 0.001, 0.0015])
+    pads = np.zeros(18)
+    pads[0::3] = push
+    pads[1::3] = 0.05  # tilts: ignored by eq. (6) (k_tilt = 0)
+    pads[2::3] = -0.03
+    k_p = 1500.0
+    block, context = make(plant, params(), ControllerConfig(k_p=k_p, k_tilt=0.0), pad_readings=pads)
+    R_WP = palm_pose(plant).rotation().matrix()
+    expected = np.zeros(6)
+    for c in range(6):
+        i, j = divmod(c, 2)
+        R_PC, _ = hg.cup_pose_in_palm(i, j, Q_FINGERS[2 * i], Q_FINGERS[2 * i + 1])
+        n_W = R_WP @ (-R_PC[:, 2])  # into the pad: the force on the hand
+        expected[0:3] += k_p * n_W * push[c] / 6.0
+    f = out(block, context, "f_hnd")
+    assert np.allclose(f, expected, atol=1e-12)
+    assert np.all(f[3:6] == 0.0)
+    # f_fng_i: the push-in of finger i's pads.
+    assert np.allclose(out(block, context, "f_fng"), push[0::2] + push[1::2])
+
+
+def test_f_hnd_is_zero_without_contact_and_upward_when_pressing_down(plant):
+    down = np.array([0.0, hg.FLEX_SUCTION] * 3)  # every cup faces +z_P
+    q_arm = np.array([0.0, -1.8, 1.9, -1.67, -1.5708, 0.0])  # palm +z ≈ world -z
+    block, context = make(plant, params(), arm_position=q_arm, finger_position=down, q_cmd=down)
+    assert np.allclose(out(block, context, "f_hnd"), 0.0)
+    pads = np.zeros(18)
+    pads[0] = 0.003
+    block, context = make(
+        plant, params(), arm_position=q_arm, finger_position=down, q_cmd=down, pad_readings=pads
+    )
+    f = out(block, context, "f_hnd")
+    assert f[2] > 0.9 * np.linalg.norm(f) > 0.0
+
+
+def test_tangential_extension_adds_the_tilt_forces(plant):
+    pads = np.zeros(18)
+    tilts = np.random.default_rng(2).normal(scale=0.05, size=(6, 2))
+    pads[1::3], pads[2::3] = tilts[:, 0], tilts[:, 1]
+    k_t = 30.0
+    block, context = make(plant, params(), ControllerConfig(k_tilt=k_t), pad_readings=pads)
+    R_WP = palm_pose(plant).rotation().matrix()
+    expected = np.zeros(3)
+    for c in range(6):
+        i, j = divmod(c, 2)
+        R_PC, _ = hg.cup_pose_in_palm(i, j, Q_FINGERS[2 * i], Q_FINGERS[2 * i + 1])
+        # A force F at a lever ℓ beyond the lip tilts it by (ℓ/k)(-F·y_C, F·x_C).
+        F_C = np.array([tilts[c, 1], -tilts[c, 0], 0.0])
+        expected += k_t / 6.0 * (R_WP @ R_PC @ F_C)
+    assert np.allclose(out(block, context, "f_hnd")[0:3], expected, atol=1e-12)
+
+
+def test_delta_f_fng_eq7(plant):
+    push = np.array([0.003, 0.001, 0.002, 0.0015, 0.004, 0.0])  # per finger: tip side, root side
+    pads = np.zeros(18)
+    pads[0::3] = push
+    q_cmd = Q_FINGERS + np.array([0.05, 0.1, -0.05, 0.08, 0.0, 0.12])
+    k_hnd = 800.0
+    p = params(k_fd=[0, 1, 0, 1, 0, 1])  # a phase that uses eq. (4)'s first integral
+    block, context = make(
+        plant, p, ControllerConfig(k_hnd=k_hnd, k_tilt=0.0), pad_readings=pads, q_cmd=q_cmd
+    )
+    gate = abs(np.mean(push[0::2] - push[1::2]))
+    expected = []
+    for i in range(3):
+        s, f = Q_FINGERS[2 * i], Q_FINGERS[2 * i + 1]
+        R_PB = hg.finger_rotation(i, s, 0.0)
+        h = R_PB[:, 0]  # horizontal, in the finger's plane of motion, towards the palm axis
+        dx = hg.fingertip_position(i, q_cmd[2 * i], q_cmd[2 * i + 1]) - hg.fingertip_position(
+            i, s, f
+        )
+        expected.append(k_hnd * (h @ dx) * gate)
+    assert np.allclose(out(block, context, "delta_f_fng"), expected, atol=1e-12)
+    assert np.any(np.abs(expected) > 1e-4)
+    # Balanced pads (tip = root on average): no imbalance.
+    pads[0::3] = 0.002
+    block.GetInputPort("pad_readings").FixValue(context, pads)
+    assert np.allclose(out(block, context, "delta_f_fng"), 0.0)
+
+
+def test_delta_x_eq5_pose_error_without_vfb(plant):
+    offset = [0.01, -0.02, -0.04, 2.0, -1.0, 10.0]
+    p = params(reference="pick", offset=offset, tool_point="finger_3_cup_large")
+    block, context = make(plant, p)
+    X_off = RigidTransform(RollPitchYaw(np.radians(offset[3:6])), offset[0:3])
+    X_target = PICK @ GRASP @ X_off
+    X_WP = palm_pose(plant)
+    p_WT = X_WP.multiply(lip(2, 0))
+    aa = X_target.rotation().multiply(X_WP.rotation().inverse()).ToAngleAxis()
+    expected = np.concatenate([X_target.translation() - p_WT, aa.angle() * aa.axis()])
+    assert np.allclose(out(block, context, "pose_error"), expected, atol=1e-9)
+    assert np.allclose(out(block, context, "delta_x"), expected, atol=1e-9)
+    assert np.allclose(out(block, context, "tool_point"), lip(2, 0))
+
+
+def test_delta_x_eq5_switches_to_the_camera_with_i_vfb(plant):
+    K_cam = np.diag([5e-4, 4e-4, 0.0, 0.0, 0.0, 0.8])
+    p = params(reference="place", i_VFB=1, K_cam=np.diag(K_cam).tolist())
+    cam = np.array([1.0, 12.0, -7.0, 0.05])
+    block, context = make(plant, p, camera_features=cam)
+    R_WP = palm_pose(plant).rotation().matrix()
+    dcam = np.zeros(6)
+    dcam[0:3] = R_WP @ [cam[1], cam[2], 0.0]
+    dcam[3:6] = R_WP @ [0.0, 0.0, cam[3]]
+    assert np.allclose(out(block, context, "delta_x"), K_cam @ dcam, atol=1e-12)
+    assert out(block, context, "camera_valid")[0] == 1.0
+    # The given-pose error is still computed (for logs) but does not enter Δx.
+    assert np.linalg.norm(out(block, context, "pose_error")) > 0.01
+    # No feature: Δx = 0, and the block says so.
+    block.GetInputPort("camera_features").FixValue(context, np.array([0.0, 12.0, -7.0, 0.05]))
+    assert np.allclose(out(block, context, "delta_x"), 0.0)
+    assert out(block, context, "camera_valid")[0] == 0.0
+
+
+def test_current_reference_is_latched_at_phase_entry(plant):
+    p = params(reference="current", offset=[0, 0, -0.03, 0, 0, 0], tool_point="palm")
+    block, context = make(plant, p)
+    simulator = Simulator(block, context)
+    simulator.AdvanceTo(0.0025)  # a few ticks: the entry pose is latched
+    e0 = out(block, context, "pose_error")
+    X_WP0 = palm_pose(plant)
+    assert np.allclose(e0[0:3], X_WP0.rotation().matrix() @ [0, 0, -0.03], atol=1e-12)
+    # The arm moves: the target stays where it was at entry.
+    q1 = Q_ARM + np.array([0.01, -0.02, 0.01, 0.0, 0.01, 0.0])
+    block.GetInputPort("arm_position").FixValue(context, q1)
+    simulator.AdvanceTo(0.006)
+    X_WP1 = palm_pose(plant, q1)
+    expected = X_WP0.multiply(np.array([0, 0, -0.03])) - X_WP1.translation()
+    assert np.allclose(out(block, context, "pose_error")[0:3], expected, atol=1e-12)
+    # A new phase (new key) latches anew: the error is back to the offset alone.
+    p2 = params(key_index=1, reference="current", offset=[0, 0, -0.03, 0, 0, 0], tool_point="palm")
+    block.GetInputPort("phase_parameters").FixValue(context, Value[object](p2))
+    e2 = out(block, context, "pose_error")
+    assert np.allclose(e2[0:3], X_WP1.rotation().matrix() @ [0, 0, -0.03], atol=1e-12)
+
+
+def test_v_arm_norm_is_the_tool_point_speed_and_qdot_norm_the_mean_joint_speed(plant):
+    v_arm = np.array([0.1, -0.05, 0.08, 0.02, -0.1, 0.3])
+    v_fingers = np.array([0.1, -0.2, 0.0, 0.4, -0.3, 0.05])
+    rho = 0.05
+    p = params(tool_point="finger_1_cup_small")
+    block, context = make(
+        plant,
+        p,
+        ControllerConfig(rotation_radius=rho, k_tilt=0.0),
+        arm_velocity=v_arm,
+        finger_velocity=v_fingers,
+    )
+    # Finite differences of the tool point's pose along the joint velocity.
+    h = 1e-7
+    X0, X1 = palm_pose(plant), palm_pose(plant, Q_ARM + h * v_arm)
+    p_PT = lip(0, 1)
+    v = (X1.multiply(p_PT) - X0.multiply(p_PT)) / h
+    aa = X1.rotation().multiply(X0.rotation().inverse()).ToAngleAxis()
+    w = aa.angle() * aa.axis() / h
+    expected = math.sqrt(v @ v + rho**2 * (w @ w))
+    assert out(block, context, "v_arm_norm")[0] == pytest.approx(expected, rel=1e-5)
+    assert out(block, context, "qdot_act_norm")[0] == pytest.approx(np.mean(np.abs(v_fingers)))
+    assert np.allclose(out(block, context, "q_act"), Q_FINGERS)
+
+
+def test_suction_sealed_is_read_in_phases_that_check_the_vacuum(plant):
+    pressure = np.array([55.0, 2.0, 31.0, 29.0, 0.0, 60.0])
+    p = params(require_vacuum=["finger_1_cup_large"])
+    block, context = make(plant, p, suction_pressure=pressure)
+    assert np.array_equal(out(block, context, "suction_sealed"), [1, 0, 1, 0, 0, 1])
+
+
+def test_tare_zeroes_f_hnd_at_phase_entry(plant):
+    pads = np.zeros(18)
+    pads[0::3] = 0.001
+    p = params(f_hnd_tare=True)
+    block, context = make(plant, p, pad_readings=pads)
+    simulator = Simulator(block, context)
+    simulator.AdvanceTo(0.002)
+    assert np.allclose(out(block, context, "f_hnd"), 0.0)
+    pads2 = pads.copy()
+    pads2[0] += 0.002
+    block.GetInputPort("pad_readings").FixValue(context, pads2)
+    block_ref, context_ref = make(plant, params(), pad_readings=pads2)
+    block_zero, context_zero = make(plant, params(), pad_readings=pads)
+    expected = out(block_ref, context_ref, "f_hnd") - out(block_zero, context_zero, "f_hnd")
+    assert np.allclose(out(block, context, "f_hnd"), expected, atol=1e-12)

@@ -1,0 +1,151 @@
+"""Phase library and task files: typed loading, gain shapes, and one-line errors for bad input."""
+
+import math
+import textwrap
+
+import numpy as np
+import pytest
+
+from drake_kitting.controller.parameters import PhaseParameters
+from drake_kitting.controller.phases import (
+    DEFAULT_LIBRARY,
+    load_phase_library,
+    load_task,
+    phase_from_data,
+)
+from drake_kitting.errors import InputError
+from drake_kitting.paths import PHASES_DIR
+
+
+def write(tmp_path, name, text):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+GOOD_LIBRARY = """
+defaults:
+  eps_arm: 0.005
+phases:
+  descend_to_part:
+    reference: pick
+    r_d: [0, 0, -0.05, 0, 0, 0]
+    K_fh: 0.1
+    K_xa: [10, 10, 0, 8, 8, 8]
+    eps_hnd: 0.1
+  hold:
+    eps_arm: 0.02
+    K_xa: [[1, 0, 0, 0, 0, 0.5], [0, 2, 0, 0, 0, 0], [0, 0, 3, 0, 0, 0],
+           [0, 0, 0, 4, 0, 0], [0, 0, 0, 0, 5, 0], [0, 0, 0, 0, 0, 6]]
+    k_ff: -20
+"""
+
+
+def test_library_loads_gains_in_every_accepted_shape_and_merges_defaults(tmp_path):
+    lib = load_phase_library(write(tmp_path, "lib.yaml", GOOD_LIBRARY))
+    assert list(lib) == ["descend_to_part", "hold"]
+    d = lib["descend_to_part"]
+    assert d.eps_arm == 0.005  # from defaults
+    assert lib["hold"].eps_arm == 0.02  # the phase's own value wins
+    assert np.array_equal(np.array(d.K_fh), 0.1 * np.eye(6))  # scalar → k·I
+    assert np.array_equal(np.array(d.K_xa), np.diag([10, 10, 0, 8, 8, 8]))  # 6 → diagonal
+    full = np.array(lib["hold"].K_xa)
+    assert full[0, 5] == 0.5 and full[5, 5] == 6  # 6x6 as given
+    assert lib["hold"].k_ff == [-20.0] * 6  # per-joint scalar → 6 copies
+    # Precomputed per-phase arrays.
+    p = PhaseParameters.from_phase(0, "descend_to_part", d)
+    assert p.use_fh and p.use_xa and not p.use_hv and not p.use_hand_integrals
+    assert p.K_xa.shape == (6, 6)
+
+
+def bad_library(tmp_path, phase_body: str):
+    text = "phases:\n  descend_to_part:\n" + textwrap.indent(textwrap.dedent(phase_body), "    ")
+    return write(tmp_path, "library.yaml", text)
+
+
+@pytest.mark.parametrize(
+    "body, field, words",
+    [
+        ("reference: pick\nzz_unknown: 1\n", "phases.descend_to_part.zz_unknown", "unknown key"),
+        ("r_d: [0, 0, -0.05]\n", "phases.descend_to_part.r_d", "expected shape 6"),
+        ("K_fh: [1, 2, 3]\n", "phases.descend_to_part.K_fh", "6x6"),
+        ("K_xa: [[1, 2], [3, 4]]\n", "phases.descend_to_part.K_xa", "6x6"),
+        ("r_d: [0, 0, .nan, 0, 0, 0]\n", "phases.descend_to_part.r_d[2]", "finite"),
+        ("K_fh: .nan\n", "phases.descend_to_part.K_fh", "finite"),
+        ("eps_arm: 0\n", "phases.descend_to_part.eps_arm", "> 0"),
+        ("eps_hnd: -0.1\n", "phases.descend_to_part.eps_hnd", "> 0"),
+        ("timeout: 0.01\nmin_duration: 0.05\n", "phases.descend_to_part.timeout", "min_duration"),
+        ("is_hv: 2\n", "phases.descend_to_part.is_hv", "one of"),
+        ("reference: elsewhere\n", "phases.descend_to_part.reference", "one of"),
+        ("suction: [finger_9_cup_large]\n", "phases.descend_to_part.suction[0]", "unknown cup"),
+        ("r_d_frame: target\n", "phases.descend_to_part.r_d_frame", "reference"),
+    ],
+)
+def test_library_rejects_bad_input_in_one_line_naming_file_phase_and_field(
+    tmp_path, body, field, words
+):
+    path = bad_library(tmp_path, body)
+    with pytest.raises(InputError) as err:
+        load_phase_library(path)
+    text = str(err.value)
+    assert "\n" not in text
+    assert text.startswith(f"{path}: {field}: "), text
+    assert words in text
+
+
+def test_bad_defaults_are_reported_at_the_defaults(tmp_path):
+    path = write(tmp_path, "lib.yaml", "defaults:\n  eps_arm: 0\nphases:\n  a: {}\n")
+    with pytest.raises(InputError, match=r"lib.yaml: defaults.eps_arm: must be > 0"):
+        load_phase_library(path)
+
+
+def test_task_rejects_an_unknown_phase_naming_file_index_and_phase(tmp_path):
+    lib = write(tmp_path, "library.yaml", GOOD_LIBRARY)
+    task = write(
+        tmp_path, "task.yaml", f"library: {lib.name}\nphases: [descend_to_part, fly_away, hold]\n"
+    )
+    with pytest.raises(InputError) as err:
+        load_task(task)
+    text = str(err.value)
+    assert text.startswith(f"{task}: phases[1]: unknown phase 'fly_away'")
+    assert "\n" not in text
+
+
+def test_task_loads_phases_in_order_from_the_named_library(tmp_path):
+    lib = write(tmp_path, "library.yaml", GOOD_LIBRARY)
+    task = write(
+        tmp_path, "t.yaml", f"library: {lib.name}\nphases: [hold, descend_to_part, hold]\n"
+    )
+    t = load_task(task)
+    assert t.name == "t"
+    assert t.phase_names == ["hold", "descend_to_part", "hold"]
+    assert t.phases[1][1].reference == "pick"
+
+
+def test_task_rejects_an_unknown_key_and_an_empty_list(tmp_path):
+    lib = write(tmp_path, "library.yaml", GOOD_LIBRARY)
+    t1 = write(tmp_path, "t1.yaml", f"library: {lib.name}\nphases: [hold]\nspeed: 3\n")
+    with pytest.raises(InputError, match=r"t1.yaml: speed: unknown key"):
+        load_task(t1)
+    t2 = write(tmp_path, "t2.yaml", f"library: {lib.name}\nphases: []\n")
+    with pytest.raises(InputError, match=r"t2.yaml: phases: a task needs at least one phase"):
+        load_task(t2)
+
+
+def test_phase_from_data_checks_like_the_loader():
+    with pytest.raises(InputError, match=r"f.yaml: phases.x.pinch_weights: must not all be zero"):
+        phase_from_data({"pinch_weights": [0, 0, 0]}, "f.yaml", "phases.x")
+    p = phase_from_data({"pinch_weights": [1, 1, 0]}, "f.yaml", "phases.x")
+    params = PhaseParameters.from_phase(0, "x", p)
+    assert params.pinch_weights_list == (0.5, 0.5, 0.0)
+    assert math.isclose(sum(params.pinch_weights), 1.0)
+
+
+def test_the_shipped_library_and_every_task_file_load():
+    lib = load_phase_library(DEFAULT_LIBRARY)
+    tasks = sorted((PHASES_DIR / "tasks").glob("*.yaml"))
+    names = {t.stem for t in tasks}
+    assert {"large_suction", "small_suction", "pinch_2", "pinch_3"} <= names
+    for path in tasks:
+        task = load_task(path)
+        assert all(name in lib for name in task.phase_names)
