@@ -31,9 +31,9 @@ defaults:
 phases:
   # ------------------------------------------------------------------ suction, finger 3's cups
   approach_pick_large_cup: &approach_pick_suction
-    description: over the given pick pose, 40 mm above, finger 3's cups turned down
+    description: over the given pick pose, 15 mm above, finger 3's cups turned down
     reference: pick
-    offset: [0, 0, -0.04, 0, 0, 0]
+    offset: [0, 0, -0.015, 0, 0, 0]
     tool_point: finger_3_cup_large
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
     K_xa: [10, 10, 10, 8, 8, 8]
@@ -47,9 +47,9 @@ phases:
     description: lower onto the part until the pad's push-in balances the descent (eq. 1)
     reference: pick
     tool_point: finger_3_cup_large
-    r_d: [0, 0, -0.08, 0, 0, 0]
+    r_d: [0, 0, -0.1, 0, 0, 0]
     K_xa: [10, 10, 0, 8, 8, 8]
-    K_fh: [0, 0, 0.08, 0, 0, 0]
+    K_fh: [0, 0, 0.1, 0, 0, 0]
     suction: [finger_3_cup_large]
     settle_time: 0.02
     timeout: 2.0
@@ -78,14 +78,15 @@ phases:
     require_vacuum: [finger_3_cup_small]
 
   lift_large_cup: &lift_suction
-    description: lift 60 mm, holding the vacuum
+    description: lift 30 mm, holding the vacuum; ends once the lift has slowed (the approach
+      to the place takes over)
     reference: current
-    offset: [0, 0, -0.06, 0, 0, 0]
+    offset: [0, 0, -0.03, 0, 0, 0]
     tool_point: finger_3_cup_large
-    K_xa: [10, 10, 10, 8, 8, 8]
+    K_xa: [15, 15, 15, 8, 8, 8]
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
-    eps_arm: 0.01
+    eps_arm: 0.05
     v_max: 0.6
   lift_small_cup:
     <<: *lift_suction
@@ -94,16 +95,17 @@ phases:
     hold_vacuum: [finger_3_cup_small]
 
   approach_place_large_cup: &approach_place_suction
-    description: over the given seat, 12 mm off the guide's walls, 20 mm above
+    description: over the given seat, 24 mm off the guide's walls (more than the pick and place
+      errors together), 10 mm above
     reference: place
     offset_frame: part
-    offset: [0.012, 0.012, 0.02, 0, 0, 0]
+    offset: [0.024, 0.024, 0.01, 0, 0, 0]
     tool_point: finger_3_cup_large
-    K_xa: [10, 10, 10, 8, 8, 8]
+    K_xa: [15, 15, 15, 10, 10, 10]
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
-    eps_arm: 0.01
-    v_max: 1.0
+    eps_arm: 0.02
+    v_max: 1.2
   approach_place_small_cup:
     <<: *approach_place_suction
     tool_point: finger_3_cup_small
@@ -114,11 +116,11 @@ phases:
     description: lower the held part until it rests on the seat (tared force balances descent)
     reference: place
     offset_frame: part
-    offset: [0.012, 0.012, 0, 0, 0, 0]
+    offset: [0.024, 0.024, 0, 0, 0, 0]
     tool_point: finger_3_cup_large
-    r_d: [0, 0, -0.05, 0, 0, 0]
+    r_d: [0, 0, -0.1, 0, 0, 0]
     K_xa: [10, 10, 0, 8, 8, 8]
-    K_fh: [0, 0, 0.1, 0, 0, 0]
+    K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
@@ -135,14 +137,15 @@ phases:
     reference: place
     tool_point: finger_3_cup_large
     r_d_frame: place
-    r_d: [-0.02, -0.02, -0.005, 0, 0, 0]
+    r_d: [-0.04, -0.04, -0.005, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
-    K_fh: [0.15, 0.15, 0.05, 0, 0, 0]
+    K_fh: [0.8, 0.8, 0.05, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
-    eps_arm: 0.003
-    settle_time: 0.03
+    eps_arm: 0.012
+    settle_time: 0.04
+    min_duration: 0.15
     timeout: 2.0
   slide_into_guide_corner_small_cup:
     <<: *guide_corner_suction
@@ -158,11 +161,11 @@ phases:
     finish: arm
 
   retreat:
-    description: back 50 mm along the approach, clear of the part
+    description: back 30 mm along the approach, clear of the part (ends once clear and slowing)
     reference: current
-    offset: [0, 0, -0.05, 0, 0, 0]
-    K_xa: [10, 10, 10, 8, 8, 8]
-    eps_arm: 0.01
+    offset: [0, 0, -0.03, 0, 0, 0]
+    K_xa: [25, 25, 25, 8, 8, 8]
+    eps_arm: 0.06
 
   # ------------------------------------------------ small part: place on the guide mark (camera)
   approach_guide_mark:

@@ -10,7 +10,7 @@ parts:
   - part: resin_case_10cm
     pose: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 arm:
-  initial_position: [0.0, -1.8, 1.9, -1.67, -1.5708, 0.0]
+  initial_position: [2.872, -1.458, 2.008, -2.121, -1.571, -1.841]
   velocity_limit: [3.1416, 3.1416, 3.1416, 3.1416, 3.1416, 3.1416]
   acceleration_limit: [40.0, 40.0, 40.0, 40.0, 40.0, 40.0]
 hand:

@@ -5,7 +5,8 @@
 * **Experiment 2**: 5 trials each of the 10 cm resin case (large-pad suction, guide contact), the
   1 cm resin part (small-pad suction, camera on the guide mark) and the PCB (3-finger pinch, guide
   contact), with the given pick pose off by +10 mm / +1.5° and the place pose by −10 mm / −1.5°.
-  The linear error is applied along x and y, the angular error about the vertical (yaw).
+  The linear error is applied along x and y; the angular error is a tilt (about x), as in the
+  paper, whose ±1.5° is the tilt of a table built from aluminium frames (5 mm over 20 cm).
 
 The printed table has the paper's columns beside the paper's numbers (Table 2).
 """
@@ -26,8 +27,8 @@ PAPER_TABLE_2 = {
     "resin_part_1cm": ((1.0, 1.0), (3.6, 3.7)),
     "pcb": ((0.0, 0.0), (3.6, 3.9)),
 }
-PICK_ERROR_2 = [10.0, 10.0, 0.0, 0.0, 0.0, 1.5]
-PLACE_ERROR_2 = [-10.0, -10.0, 0.0, 0.0, 0.0, -1.5]
+PICK_ERROR_2 = [10.0, 10.0, 0.0, 1.5, 0.0, 0.0]
+PLACE_ERROR_2 = [-10.0, -10.0, 0.0, -1.5, 0.0, 0.0]
 
 
 def run_experiment(number: int, trials: int = 5, progress: bool = True) -> list:

@@ -17,7 +17,8 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from drake_kitting.config.loading import from_data, load_yaml_dataclass, num, vec
 from drake_kitting.paths import SCENARIOS_DIR
 
-UR5E_HOME = [0.0, -1.8, 1.9, -1.67, -1.5708, 0.0]
+#: Home: palm 250 mm above the table between the pick and place areas, approach axis down.
+UR5E_HOME = [2.872, -1.458, 2.008, -2.121, -1.571, -1.841]
 
 
 def pose6(values) -> RigidTransform:
