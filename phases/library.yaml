@@ -96,10 +96,10 @@ phases:
 
   approach_place_large_cup: &approach_place_suction
     description: over the given seat, 24 mm off the guide's walls (more than the pick and place
-      errors together), 10 mm above
+      errors together), 25 mm above (clear of the 12 mm walls)
     reference: place
     offset_frame: part
-    offset: [0.024, 0.024, 0.01, 0, 0, 0]
+    offset: [0.024, 0.024, 0.025, 0, 0, 0]
     tool_point: finger_3_cup_large
     K_xa: [15, 15, 15, 10, 10, 10]
     suction: [finger_3_cup_large]
@@ -109,6 +109,9 @@ phases:
   approach_place_small_cup:
     <<: *approach_place_suction
     tool_point: finger_3_cup_small
+    # The 5 g part hangs off its suction spot: gentler accelerations keep the small seal.
+    K_xa: [8, 8, 8, 8, 8, 8]
+    v_max: 0.7
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
 
@@ -118,9 +121,9 @@ phases:
     offset_frame: part
     offset: [0.024, 0.024, 0, 0, 0, 0]
     tool_point: finger_3_cup_large
-    r_d: [0, 0, -0.1, 0, 0, 0]
+    r_d: [0, 0, -0.15, 0, 0, 0]
     K_xa: [10, 10, 0, 8, 8, 8]
-    K_fh: [0, 0, 0.2, 0, 0, 0]
+    K_fh: [0, 0, 0.3, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]

@@ -1,0 +1,82 @@
+"""End-to-end kitting cycles (issue 4), reduced to one trial each but with the real physics."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from drake_kitting.cli import main
+from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
+from drake_kitting.kitting.trial import TrialSpec, run_trial, task_path
+from drake_kitting.paths import PARTS_DIR
+
+
+def _check(record):
+    assert record.success, record.failure_reason
+    assert record.place_error_mm <= 1.0
+    assert record.cycle_time_s <= 4.0
+    names = [p["name"] for p in record.phases]
+    assert names[0].startswith("approach_pick") and names[-1] == "retreat"
+    assert all(p["t_end"] is not None and p["t_end"] >= p["t_start"] for p in record.phases)
+
+
+def test_resin_case_experiment_2_conditions():
+    spec = TrialSpec(part="resin_case_10cm", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
+    record, _ = run_trial(spec)
+    print(record)
+    _check(record)
+
+
+def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
+    """Adding a part is data: a new part file, the large-suction task file as it is."""
+    data = yaml.safe_load((PARTS_DIR / "resin_case_10cm.yaml").read_text())
+    data["name"] = "resin_case_8cm"
+    data["description"] = "an 80 x 50 x 25 mm, 70 g variant of the resin case (test part)"
+    data["mass"] = 0.07
+    data.pop("inertia", None)
+    data.pop("com", None)
+    data["geometry"] = [
+        {"shape": "box", "size": [0.08, 0.05, 0.025], "pose": [0, 0, 0.0125, 0, 0, 0],
+         "color": [0.8, 0.82, 0.8, 1.0]}
+    ]
+    data["grasp_point"] = [0.0, 0.0, 0.025]
+    path = tmp_path / "resin_case_8cm.yaml"
+    path.write_text(yaml.safe_dump(data))
+    task_before = task_path("large_suction").read_text()
+    record, _ = run_trial(TrialSpec(part=str(path)))
+    assert task_path("large_suction").read_text() == task_before
+    assert record.part == "resin_case_8cm" and record.grasp_method == "large_suction"
+    _check(record)
+
+
+def test_cli_run_writes_json_and_exits_zero(tmp_path, capsys):
+    out = tmp_path / "trial.json"
+    code = main(["run", "--part", "resin_case_10cm", "--json", str(out)])
+    assert code == 0, capsys.readouterr().out
+    (rec,) = json.loads(out.read_text())
+    keys = {"part", "grasp_method", "trial", "seed", "success", "failure_reason", "cycle_time_s",
+            "place_error_mm", "place_angle_error_deg", "phases"}
+    assert keys <= set(rec) and rec["success"] is True
+    assert {"name", "t_start", "t_end"} <= set(rec["phases"][0])
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["run", "--part", "no_such_part"], "unknown part"),
+        (["run", "--pick-error", "1", "2", "3", "4", "5", "nan"], "--pick-error"),
+        (["experiment", "3"], "no experiment 3"),
+        (["experiment", "2", "--trials", "0"], "--trials"),
+    ],
+)
+def test_cli_bad_input_exits_2_with_one_line(args, needle):
+    proc = subprocess.run(
+        [sys.executable, "-m", "drake_kitting", *args], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.strip().splitlines() if not ln.startswith("WARNING")]
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in proc.stderr
