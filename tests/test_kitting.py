@@ -40,8 +40,12 @@ def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
     data.pop("inertia", None)
     data.pop("com", None)
     data["geometry"] = [
-        {"shape": "box", "size": [0.08, 0.05, 0.025], "pose": [0, 0, 0.0125, 0, 0, 0],
-         "color": [0.8, 0.82, 0.8, 1.0]}
+        {
+            "shape": "box",
+            "size": [0.08, 0.05, 0.025],
+            "pose": [0, 0, 0.0125, 0, 0, 0],
+            "color": [0.8, 0.82, 0.8, 1.0],
+        }
     ]
     data["grasp_point"] = [0.0, 0.0, 0.025]
     path = tmp_path / "resin_case_8cm.yaml"
@@ -58,8 +62,18 @@ def test_cli_run_writes_json_and_exits_zero(tmp_path, capsys):
     code = main(["run", "--part", "resin_case_10cm", "--json", str(out)])
     assert code == 0, capsys.readouterr().out
     (rec,) = json.loads(out.read_text())
-    keys = {"part", "grasp_method", "trial", "seed", "success", "failure_reason", "cycle_time_s",
-            "place_error_mm", "place_angle_error_deg", "phases"}
+    keys = {
+        "part",
+        "grasp_method",
+        "trial",
+        "seed",
+        "success",
+        "failure_reason",
+        "cycle_time_s",
+        "place_error_mm",
+        "place_angle_error_deg",
+        "phases",
+    }
     assert keys <= set(rec) and rec["success"] is True
     assert {"name", "t_start", "t_end"} <= set(rec["phases"][0])
 

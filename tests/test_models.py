@@ -48,10 +48,22 @@ UR5E_COM = [
     (0.0, 0.0018, 0.01634),
     (0.0, 0.0, -0.001159),
 ]
-UR5E_LINKS = ["shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link",
-              "wrist_3_link"]
-UR5E_JOINTS = ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint",
-               "wrist_2_joint", "wrist_3_joint"]
+UR5E_LINKS = [
+    "shoulder_link",
+    "upper_arm_link",
+    "forearm_link",
+    "wrist_1_link",
+    "wrist_2_link",
+    "wrist_3_link",
+]
+UR5E_JOINTS = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+]
 UR5E_EFFORT = [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]
 UR5E_POS_LIMIT = [2 * math.pi, 2 * math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi]
 # A typical working posture: tool pointing down in front of the robot.
@@ -87,12 +99,14 @@ def _dh_fk(q):
     T = np.eye(4)
     for qi, d, a, al in zip(q, DH_D, DH_A, DH_ALPHA, strict=True):
         ct, st, ca, sa = math.cos(qi), math.sin(qi), math.cos(al), math.sin(al)
-        T = T @ np.array([
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ])
+        T = T @ np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
     return T
 
 
@@ -307,13 +321,15 @@ def test_hand_kinematics_match_hand_geometry(hand):
         for i in range(hg.NUM_FINGERS):
             s, f = spreads[i], flexes[i]
             X_PF = _pose_in(plant, context, f"finger_{i + 1}", "palm")
-            np.testing.assert_allclose(X_PF.rotation().matrix(), hg.finger_rotation(i, s, f),
-                                       atol=1e-12)
+            np.testing.assert_allclose(
+                X_PF.rotation().matrix(), hg.finger_rotation(i, s, f), atol=1e-12
+            )
             np.testing.assert_allclose(X_PF.translation(), hg.hinge_position(i), atol=1e-12)
             # The knuckle's frame is B_i turned by the spread (the flex does not move it).
             X_PB = _pose_in(plant, context, f"finger_{i + 1}_base", "palm")
-            np.testing.assert_allclose(X_PB.rotation().matrix(), hg.finger_rotation(i, s, 0.0),
-                                       atol=1e-12)
+            np.testing.assert_allclose(
+                X_PB.rotation().matrix(), hg.finger_rotation(i, s, 0.0), atol=1e-12
+            )
             np.testing.assert_allclose(X_PB.translation(), hg.hinge_position(i), atol=1e-12)
             tip = X_PF.multiply(hg.FINGERTIP_IN_F)
             np.testing.assert_allclose(tip, hg.fingertip_position(i, s, f), atol=1e-12)
@@ -326,8 +342,9 @@ def test_hand_kinematics_match_hand_geometry(hand):
                     np.testing.assert_allclose(X.translation(), p_PC, atol=1e-12)
                 X_lip = _pose_in(plant, context, f"{cup}_lip", "palm")
                 np.testing.assert_allclose(X_lip.rotation().matrix(), R_PC, atol=1e-12)
-                np.testing.assert_allclose(X_lip.translation(),
-                                           p_PC + hg.CUP_HEIGHT[j] * R_PC[:, 2], atol=1e-12)
+                np.testing.assert_allclose(
+                    X_lip.translation(), p_PC + hg.CUP_HEIGHT[j] * R_PC[:, 2], atol=1e-12
+                )
 
 
 def test_hand_fingers_parallel_layout(hand):
@@ -335,10 +352,12 @@ def test_hand_fingers_parallel_layout(hand):
     plant, _ = hand
     context = plant.CreateDefaultContext()
     joints = [plant.GetJointByName(n) for n in hg.finger_joint_names()]
-    _set_joint_positions(plant, context, joints, [hg.SPREAD_PARALLEL, 0, hg.SPREAD_PARALLEL, 0,
-                                                  0, 0])
-    x = [_pose_in(plant, context, f"finger_{i}", "palm").rotation().matrix()[:, 0]
-         for i in (1, 2, 3)]
+    _set_joint_positions(
+        plant, context, joints, [hg.SPREAD_PARALLEL, 0, hg.SPREAD_PARALLEL, 0, 0, 0]
+    )
+    x = [
+        _pose_in(plant, context, f"finger_{i}", "palm").rotation().matrix()[:, 0] for i in (1, 2, 3)
+    ]
     np.testing.assert_allclose(x[0], -x[2], atol=1e-12)
     np.testing.assert_allclose(x[1], -x[2], atol=1e-12)
 
@@ -357,10 +376,12 @@ def test_hand_pad_joint_semantics(hand):
             _set_joint_positions(plant, context, joints, [push, ax, ay])
             R_PC, p_PC = hg.cup_pose_in_palm(i, j, 0.0, 0.0)
             h = hg.CUP_HEIGHT[j]
-            X_P_lip = RigidTransform(RotationMatrix(R_PC), p_PC).multiply(
-                RigidTransform([0, 0, h - push])).multiply(
-                RigidTransform(RotationMatrix.MakeXRotation(ax))).multiply(
-                RigidTransform(RotationMatrix.MakeYRotation(ay)))
+            X_P_lip = (
+                RigidTransform(RotationMatrix(R_PC), p_PC)
+                .multiply(RigidTransform([0, 0, h - push]))
+                .multiply(RigidTransform(RotationMatrix.MakeXRotation(ax)))
+                .multiply(RigidTransform(RotationMatrix.MakeYRotation(ay)))
+            )
             X_lip = _pose_in(plant, context, f"{cup}_lip", "palm")
             assert X_lip.IsNearlyEqualTo(X_P_lip, 1e-12), cup
             X_cup = _pose_in(plant, context, cup, "palm")
@@ -380,8 +401,9 @@ def test_hand_geometry_and_contact_properties():
     shape = insp.GetShape(palm_geom)
     assert isinstance(shape, Cylinder)
     assert (shape.radius(), shape.length()) == pytest.approx((hg.PALM_RADIUS, hg.PALM_THICKNESS))
-    np.testing.assert_allclose(insp.GetPoseInFrame(palm_geom).translation(),
-                               [0, 0, -hg.PALM_THICKNESS / 2])
+    np.testing.assert_allclose(
+        insp.GetPoseInFrame(palm_geom).translation(), [0, 0, -hg.PALM_THICKNESS / 2]
+    )
 
     for i in range(hg.NUM_FINGERS):
         (g,) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"finger_{i + 1}"))
@@ -431,8 +453,12 @@ def test_hand_camera_view_is_not_occluded_by_the_hand_itself():
         elif isinstance(shape, Cylinder):
             r, phi = np.meshgrid(np.linspace(0, shape.radius(), 5), np.linspace(0, 2 * np.pi, 24))
             pts = np.vstack([(r * np.cos(phi)).ravel(), (r * np.sin(phi)).ravel(), 0 * r.ravel()])
-            pts = np.hstack([pts + [[0], [0], [zz]] for zz in
-                             np.linspace(-shape.length() / 2, shape.length() / 2, 5)])
+            pts = np.hstack(
+                [
+                    pts + [[0], [0], [zz]]
+                    for zz in np.linspace(-shape.length() / 2, shape.length() / 2, 5)
+                ]
+            )
         else:
             raise AssertionError(type(shape))
         X_CB = body.body_frame().CalcPose(context, camera)
@@ -484,11 +510,13 @@ def test_place_fixture_geometry_frames_and_mark():
         (tuple(np.round(lo, 9)), tuple(np.round(hi, 9)))
         for lo, hi in (_box_extent_in(sg, g) for g in plant.GetCollisionGeometriesForBody(body))
     )
-    expected = sorted([
-        ((-0.05, -0.05, -0.015), (0.15, 0.15, 0.0)),  # plate, top face at z = 0
-        ((-0.008, -0.008, 0.0), (0.15, 0.0, 0.012)),  # wall A along +x, inner face y = 0
-        ((-0.008, -0.008, 0.0), (0.0, 0.15, 0.012)),  # wall B along +y, inner face x = 0
-    ])
+    expected = sorted(
+        [
+            ((-0.05, -0.05, -0.015), (0.15, 0.15, 0.0)),  # plate, top face at z = 0
+            ((-0.008, -0.008, 0.0), (0.15, 0.0, 0.012)),  # wall A along +x, inner face y = 0
+            ((-0.008, -0.008, 0.0), (0.0, 0.15, 0.012)),  # wall B along +y, inner face x = 0
+        ]
+    )
     assert boxes == expected
     for g in plant.GetCollisionGeometriesForBody(body):
         props = insp.GetProximityProperties(g)
@@ -535,8 +563,16 @@ def _gravity_static(plant, context, joints, q_target, kp):
     "pose_name, targets",
     [
         ("suction", {f"finger_{i}_flex": hg.FLEX_SUCTION for i in (1, 2, 3)}),
-        ("pinch", {"finger_1_spread": hg.SPREAD_PARALLEL, "finger_2_spread": hg.SPREAD_PARALLEL,
-                   "finger_1_flex": 0.3, "finger_2_flex": 0.3, "finger_3_flex": 0.3}),
+        (
+            "pinch",
+            {
+                "finger_1_spread": hg.SPREAD_PARALLEL,
+                "finger_2_spread": hg.SPREAD_PARALLEL,
+                "finger_1_flex": 0.3,
+                "finger_2_flex": 0.3,
+                "finger_3_flex": 0.3,
+            },
+        ),
     ],
 )
 def test_hand_held_by_pd_is_quiet_at_1ms_sap(pose_name, targets):
@@ -591,8 +627,10 @@ class _SineDesiredState(LeafSystem):
         self.DeclareVectorOutputPort("x_d", BasicVector(2 * len(q0)), self._calc)
 
     def desired(self, t):
-        return (self.q0 + self.amplitude * math.sin(self.w * t),
-                self.amplitude * self.w * math.cos(self.w * t) * np.ones_like(self.q0))
+        return (
+            self.q0 + self.amplitude * math.sin(self.w * t),
+            self.amplitude * self.w * math.cos(self.w * t) * np.ones_like(self.q0),
+        )
 
     def _calc(self, context, output):
         q, v = self.desired(context.get_time())

@@ -17,19 +17,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from drake_kitting.paths import register_package
-
-ARM_URL = "package://drake_kitting/ur5e/ur5e.sdf"
-HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"
-#: The arm's joints in the order of the ``arm_*`` ports.
-ARM_JOINT_NAMES = (
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-)
+from drake_kitting.paths import ARM_JOINT_NAMES, ARM_URL, HAND_URL, register_package
 
 
 def make_controller_plant() -> MultibodyPlant:

@@ -47,7 +47,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from drake_kitting.config.part import PartSpec, load_part, part_sdf
-from drake_kitting.paths import register_package
+from drake_kitting.paths import ARM_JOINT_NAMES, ARM_URL, HAND_URL, register_package
 from drake_kitting.station import hand_geometry as hg
 from drake_kitting.station.arm_driver import ArmDriver
 from drake_kitting.station.camera import CameraShutter, add_palm_camera
@@ -57,17 +57,7 @@ from drake_kitting.station.pad_sensor import PadSensors
 from drake_kitting.station.scenario import Scenario, pose6
 from drake_kitting.station.suction import SuctionCups
 
-ARM_JOINTS = [
-    "shoulder_pan_joint",
-    "shoulder_lift_joint",
-    "elbow_joint",
-    "wrist_1_joint",
-    "wrist_2_joint",
-    "wrist_3_joint",
-]
-
-ARM_URL = "package://drake_kitting/ur5e/ur5e.sdf"
-HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"
+ARM_JOINTS = list(ARM_JOINT_NAMES)
 CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
 FIXTURE_URL = "package://drake_kitting/scene/place_fixture.sdf"
 TABLE_URL = "package://drake_kitting/scene/table.sdf"
