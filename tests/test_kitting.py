@@ -94,3 +94,12 @@ def test_cli_bad_input_exits_2_with_one_line(args, needle):
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.strip().splitlines() if not ln.startswith("WARNING")]
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in proc.stderr
+
+
+def test_cli_diagram_names_the_five_blocks(tmp_path):
+    out = tmp_path / "diagram.dot"
+    assert main(["diagram", "--out", str(out)]) == 0
+    dot = out.read_text()
+    for block in ("abstraction", "arm_command_generator", "hand_command_generator",
+                  "goal_judgement", "phase_parameter_extractor", "suction_cups", "pad_sensors"):
+        assert block in dot, block
