@@ -109,9 +109,11 @@ phases:
   approach_place_small_cup:
     <<: *approach_place_suction
     tool_point: finger_3_cup_small
-    # The 5 g part hangs off its suction spot: gentler accelerations keep the small seal.
-    K_xa: [8, 8, 8, 8, 8, 8]
-    v_max: 0.7
+    # The 5 g part hangs off its suction spot: a gentle start (≤ 4 m/s²) keeps it from
+    # turning on the small cup.
+    K_xa: [10, 10, 10, 8, 8, 8]
+    a_max: 4.0
+    v_max: 0.8
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
 
@@ -153,6 +155,10 @@ phases:
   slide_into_guide_corner_small_cup:
     <<: *guide_corner_suction
     tool_point: finger_3_cup_small
+    # The small part's drag on the seat tilts its cup about as much as a wall would the large
+    # case's: a lower force gain, so that only a wall stops it.
+    r_d: [-0.04, -0.04, -0.002, 0, 0, 0]
+    K_fh: [0.3, 0.3, 0.05, 0, 0, 0]
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
 

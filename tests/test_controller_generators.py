@@ -85,6 +85,21 @@ def test_speed_limits_scale_linear_and_angular_parts_keeping_their_directions():
     assert np.allclose(got, [0.3, 0.4, 0.0, 0.0, 1.2, 1.6])
 
 
+@pytest.mark.parametrize("elapsed, expected_speed", [(0.05, 0.2), (0.1, 0.4), (1.0, 0.5)])
+def test_speed_limit_ramps_up_at_a_max_after_phase_entry(elapsed, expected_speed):
+    p = params(r_d=[0.6, 0.8, 0.0, 0.0, 0.0, 0.0], v_max=0.5, a_max=4.0)
+    block = ArmCommandGenerator()
+    context = block.CreateDefaultContext()
+    block.GetInputPort("phase_parameters").FixValue(context, Value[object](p))
+    block.GetInputPort("abstract_data").FixValue(context, Value[object](bus()))
+    block.GetInputPort("qdot_cmd").FixValue(context, ZERO6)
+    block.GetInputPort("phase_start_time").FixValue(context, [2.0])
+    context.SetTime(2.0 + elapsed)
+    got = np.asarray(block.GetOutputPort("x_cmd").Eval(context))
+    assert np.linalg.norm(got[:3]) == pytest.approx(expected_speed)
+    assert np.allclose(got[:2] / np.linalg.norm(got[:2]), [0.6, 0.8])
+
+
 def test_r_d_in_a_given_frame_is_rotated_into_world():
     d = bus()
     R = RollPitchYaw(0.0, 0.0, 0.7).ToRotationMatrix().matrix()

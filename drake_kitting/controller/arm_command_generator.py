@@ -14,7 +14,9 @@ paper's purpose for the term.
 
 Our additions: r_d may be given in another frame's axes (``r_d_frame``: the target tool frame
 or a given pose's, e.g. "towards the guide's corner" of a fixture whose pose is given); the
-phase's speed limits. The linear part is scaled down to |v| ≤ v_max and the
+phase's speed limits, with an optional ramp of the linear limit at phase entry
+(v_lim = min(v_max, a_max · (t − t_entry)); ``a_max`` = 0: none). The linear part is scaled down
+to |v| ≤ v_lim and the
 angular part to |ω| ≤ w_max, each keeping its direction (so a large Δx saturates into a straight
 approach rather than a distorted one).
 """
@@ -36,7 +38,8 @@ class ArmCommandGenerator(LeafSystem):
         phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
         abstraction: f_hnd, Δx, the finger kinematics at q_act and the palm's orientation R_WP
         are read from it),
-        qdot_cmd (6, rad/s, from the hand command generator).
+        qdot_cmd (6, rad/s, from the hand command generator),
+        phase_start_time (1, s, from the goal judgement: t_entry of the speed ramp).
     Output port:
         x_cmd (6): ``[v; ω]`` of the tool point, world frame [m/s, rad/s].
     """
@@ -46,6 +49,7 @@ class ArmCommandGenerator(LeafSystem):
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
         self._qdot_cmd = self.DeclareVectorInputPort("qdot_cmd", 2 * hg.NUM_FINGERS)
+        self._t_entry = self.DeclareVectorInputPort("phase_start_time", 1)
         self._fingers = FingerKinematics()
         self.DeclareVectorOutputPort("x_cmd", 6, self._calc)
 
@@ -73,7 +77,11 @@ class ArmCommandGenerator(LeafSystem):
             if qdot_cmd is None:
                 qdot_cmd = self._qdot_cmd.Eval(context)
             x[0:3] -= p.is_hv * self.hv_term(fingers, qdot_cmd, R_WP)
-        limit_twist(x, p.v_max, p.w_max)
+        v_max = p.v_max
+        if p.a_max > 0.0 and context is not None:
+            ramp = p.a_max * (context.get_time() - self._t_entry.Eval(context)[0])
+            v_max = min(v_max, max(ramp, 1e-3))
+        limit_twist(x, v_max, p.w_max)
         return x
 
     def hv_term(self, fingers, qdot_cmd, R_WP) -> np.ndarray:

@@ -153,6 +153,7 @@ def build_controller(
     for block in (goal, hand, arm):
         wire(abstraction, "abstract_data", block)
     wire(hand, "qdot_cmd", arm)
+    wire(goal, "phase_start_time", arm)
     wire(hand, "q_cmd", abstraction)
     b.Connect(hand.GetOutputPort("q_cmd"), fingers.get_input_port())
     wire(arm, "x_cmd", twist)

@@ -139,6 +139,7 @@ class PhaseParameters:
     hold_vacuum: np.ndarray
     v_max: float
     w_max: float
+    a_max: float
     qdot_max: float
     min_duration: float
     settle_time: float
@@ -207,6 +208,7 @@ class PhaseParameters:
             hold_vacuum=_mask(phase.hold_vacuum),
             v_max=float(phase.v_max),
             w_max=float(phase.w_max),
+            a_max=float(phase.a_max),
             qdot_max=float(phase.qdot_max),
             min_duration=float(phase.min_duration),
             settle_time=float(phase.settle_time),

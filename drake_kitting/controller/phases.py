@@ -118,6 +118,8 @@ class Phase:
     * ``require_vacuum``: cups that must read sealed before the phase may finish.
     * ``hold_vacuum``: cups that must stay sealed (after ``min_duration``): else failure.
     * ``v_max``, ``w_max``: limits on the tool point's linear [m/s] and angular [rad/s] speed.
+    * ``a_max``: the linear speed limit ramps up from 0 at this rate after phase entry [m/s²]
+      (0: no ramp) — a gentle start for a part that hangs off a small suction spot.
     * ``qdot_max``: limit on each finger joint's commanded rate [rad/s].
     * ``min_duration``: the phase cannot finish earlier [s] (guard: at entry nothing moves yet).
     * ``settle_time``: arm/hand must stay within tolerance this long to count as at rest [s].
@@ -153,6 +155,7 @@ class Phase:
     hold_vacuum: list[str] = field(default_factory=list)
     v_max: float = num(0.5, positive=True)
     w_max: float = num(2.0, positive=True)
+    a_max: float = num(0.0, nonnegative=True)
     qdot_max: float = num(3.0, positive=True)
     min_duration: float = num(0.02, nonnegative=True)
     settle_time: float = num(0.0, nonnegative=True)
