@@ -100,6 +100,13 @@ def test_cli_diagram_names_the_five_blocks(tmp_path):
     out = tmp_path / "diagram.dot"
     assert main(["diagram", "--out", str(out)]) == 0
     dot = out.read_text()
-    for block in ("abstraction", "arm_command_generator", "hand_command_generator",
-                  "goal_judgement", "phase_parameter_extractor", "suction_cups", "pad_sensors"):
+    for block in (
+        "abstraction",
+        "arm_command_generator",
+        "hand_command_generator",
+        "goal_judgement",
+        "phase_parameter_extractor",
+        "suction_cups",
+        "pad_sensors",
+    ):
         assert block in dot, block
