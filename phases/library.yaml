@@ -178,12 +178,14 @@ phases:
 
   # ------------------------------------------------ small part: place on the guide mark (camera)
   approach_guide_mark:
-    description: camera over the guide mark's expected place, 80 mm above the seat
-    reference: place
-    offset_frame: part
-    offset: [0.04, 0.105, 0.08, 0, 0, 0]
-    tool_point: finger_3_cup_small
+    description: the palm camera 80 mm above the given guide mark, looking down
+    reference: mark
+    # In the mark's frame (z up): 80 mm above it, turned over so that the approach axis is down.
+    offset: [0, 0, 0.08, 180, 0, 0]
+    tool_point: camera
     K_xa: [10, 10, 10, 8, 8, 8]
+    a_max: 4.0
+    v_max: 0.8
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
     eps_arm: 0.01
@@ -191,15 +193,40 @@ phases:
     description: visual feedback (eq. 5, i_VFB = 1) until the mark is centred in the image
     reference: current
     i_VFB: 1
-    tool_point: finger_3_cup_small
-    # pixels -> metres at about 0.1 m depth (focal length ~156 px at 320x240, 75 deg fov).
-    K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
-    K_xa: [6, 6, 0, 0, 0, 4]
+    tool_point: camera
+    # eq. (5)'s K_cam: metres per pixel at 80 mm (focal length ~156 px at 320x240, 75 deg fov).
+    K_cam: [0.00051, 0.00051, 0, 0, 0, 1.0]
+    K_xa: [8, 8, 0, 0, 0, 4]
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
     eps_arm: 0.002
     settle_time: 0.05
     min_duration: 0.05
+    timeout: 2.0
+  approach_seat_by_mark:
+    description: over the seat as the camera found it (the given place corrected by the mark),
+      15 mm up
+    reference: place_by_mark
+    mark_offset: [0, 0, 0.08, 180, 0, 0]
+    offset_frame: part
+    offset: [0, 0, 0.015, 0, 0, 0]
+    tool_point: finger_3_cup_small
+    K_xa: [12, 12, 12, 8, 8, 8]
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+    eps_arm: 0.01
+  descend_to_seat_by_mark:
+    description: straight down onto the corrected seat until the part rests on it (the tared
+      force balances the descent); x, y held where the camera-corrected approach ended
+    reference: current
+    tool_point: finger_3_cup_small
+    r_d: [0, 0, -0.1, 0, 0, 0]
+    K_xa: [12, 12, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.3, 0, 0, 0]
+    f_hnd_tare: true
+    suction: [finger_3_cup_small]
+    hold_vacuum: [finger_3_cup_small]
+    settle_time: 0.02
     timeout: 2.0
 
   # ------------------------------------------------------------------- three-finger pinch (2 vs 1)

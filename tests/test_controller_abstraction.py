@@ -23,6 +23,7 @@ Q_FINGERS = np.array([0.1, -1.2, -0.2, 0.4, 0.3, -1.5708])
 PICK = RigidTransform(RollPitchYaw(0.01, -0.02, 0.4), [0.5, -0.25, 0.03])
 PLACE = RigidTransform(RollPitchYaw(0.0, 0.02, -0.3), [0.45, 0.2, 0.02])
 GRASP = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.2), [0.01, 0.0, 0.03])
+MARK = RigidTransform(RollPitchYaw(0.0, 0.02, -0.3), [0.51, 0.31, 0.02])
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,12 @@ def make(plant, p, config=None, **inputs):
     for name, v in values.items():
         block.GetInputPort(name).FixValue(context, np.asarray(v, dtype=float))
     block.GetInputPort("phase_parameters").FixValue(context, Value[object](p))
-    for name, X in (("pick_pose", PICK), ("place_pose", PLACE), ("grasp_point", GRASP)):
+    for name, X in (
+        ("pick_pose", PICK),
+        ("place_pose", PLACE),
+        ("grasp_point", GRASP),
+        ("mark_pose", MARK),
+    ):
         block.GetInputPort(name).FixValue(context, AbstractValue.Make(X))
     return block, context
 
@@ -166,6 +172,39 @@ def test_delta_x_eq5_pose_error_without_vfb(plant):
     assert np.allclose(out(block, context, "pose_error"), expected, atol=1e-9)
     assert np.allclose(out(block, context, "delta_x"), expected, atol=1e-9)
     assert np.allclose(out(block, context, "tool_point"), lip(2, 0))
+
+
+def test_mark_reference_targets_the_camera_over_the_given_mark(plant):
+    offset = [0.0, 0.0, 0.08, 180.0, 0.0, 0.0]
+    block, context = make(plant, params(reference="mark", offset=offset, tool_point="camera"))
+    X_target = MARK @ RigidTransform(RollPitchYaw(np.radians(offset[3:6])), offset[0:3])
+    p_WC = palm_pose(plant).multiply(hg.CAMERA_IN_P)
+    assert np.allclose(out(block, context, "pose_error")[0:3], X_target.translation() - p_WC)
+
+
+def test_place_by_mark_corrects_the_given_place_by_what_the_camera_found(plant):
+    """C = X_WC (mark ∘ mark_offset)⁻¹; target = C ∘ place ∘ X_PG ∘ offset (offset in part)."""
+    mark_offset = [0.0, 0.0, 0.08, 180.0, 0.0, 0.0]
+    offset = [0.0, 0.0, 0.015, 0.0, 0.0, 0.0]
+    p = params(
+        reference="place_by_mark",
+        mark_offset=mark_offset,
+        offset=offset,
+        offset_frame="part",
+        tool_point="finger_3_cup_small",
+    )
+    block, context = make(plant, p)
+    X_WP = palm_pose(plant)
+    X_WC = X_WP @ RigidTransform(hg.CAMERA_IN_P)
+    X_mo = RigidTransform(RollPitchYaw(np.radians(mark_offset[3:6])), mark_offset[0:3])
+    C = X_WC @ (MARK @ X_mo).inverse()
+    X_target = C @ PLACE @ RigidTransform(offset[0:3]) @ GRASP
+    p_WT = X_WP.multiply(lip(2, 1))
+    assert np.allclose(
+        out(block, context, "pose_error")[0:3], X_target.translation() - p_WT, atol=1e-9
+    )
+    # The test arm pose is not over the given mark, so the correction is not trivial.
+    assert not np.allclose(C.GetAsMatrix4(), np.eye(4))
 
 
 def test_delta_x_eq5_switches_to_the_camera_with_i_vfb(plant):

@@ -52,8 +52,11 @@ from drake_kitting.controller.parameters import (
     RD_PLACE,
     RD_TARGET,
     REF_CURRENT,
+    REF_MARK,
     REF_NONE,
     REF_PICK,
+    REF_PLACE_BY_MARK,
+    TOOL_CAMERA,
     TOOL_CUP,
     TOOL_PINCH,
     ControllerConfig,
@@ -63,6 +66,7 @@ from drake_kitting.station import hand_geometry as hg
 
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
+_CAMERA_IN_P = tuple(float(v) for v in hg.CAMERA_IN_P)
 #: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6)].
 ENTRY_SIZE = 28
 _I_R, _I_P, _I_RD, _I_TARE = 1, 10, 13, 22
@@ -186,6 +190,7 @@ class Abstraction(LeafSystem):
         self._pick = self.DeclareAbstractInputPort("pick_pose", Value(RigidTransform()))
         self._place = self.DeclareAbstractInputPort("place_pose", Value(RigidTransform()))
         self._grasp = self.DeclareAbstractInputPort("grasp_point", Value(RigidTransform()))
+        self._mark = self.DeclareAbstractInputPort("mark_pose", Value(RigidTransform()))
 
         self._s_entry = self.DeclareDiscreteState(np.zeros(ENTRY_SIZE))
         self._cache = self.DeclareCacheEntry(
@@ -273,6 +278,8 @@ class Abstraction(LeafSystem):
             p_PT = fk.cup_lip(p.tool_finger, p.tool_cup)
         elif p.tool_kind == TOOL_PINCH:
             p_PT = fk.pinch_centre(p.pinch_weights_list)
+        elif p.tool_kind == TOOL_CAMERA:
+            p_PT = _CAMERA_IN_P
         else:
             p_PT = (0.0, 0.0, 0.0)
         d.p_PT[:] = p_PT
@@ -357,6 +364,15 @@ class Abstraction(LeafSystem):
         if p.reference != REF_NONE:
             if p.reference == REF_CURRENT:
                 X_target = d.tool_pose() @ p.X_RT
+            elif p.reference == REF_MARK:
+                X_target = self._mark.Eval(context) @ p.X_RT
+            elif p.reference == REF_PLACE_BY_MARK:
+                # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
+                X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+                C = X_WC @ (self._mark.Eval(context) @ p.X_mark_offset).inverse()
+                given = C @ self._place.Eval(context)
+                X_PG = self._grasp.Eval(context)
+                X_target = given @ p.X_RT @ X_PG if p.offset_in_part else given @ X_PG @ p.X_RT
             else:
                 given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
                 X_PG = self._grasp.Eval(context)

@@ -34,13 +34,20 @@ REASON_NAMES = {
 }
 
 # Reference codes of ΔX (eq. 5).
-REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT = 0, 1, 2, 3
-_REF_CODES = {"none": REF_NONE, "pick": REF_PICK, "place": REF_PLACE, "current": REF_CURRENT}
+REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT, REF_MARK, REF_PLACE_BY_MARK = 0, 1, 2, 3, 4, 5
+_REF_CODES = {
+    "none": REF_NONE,
+    "pick": REF_PICK,
+    "place": REF_PLACE,
+    "current": REF_CURRENT,
+    "mark": REF_MARK,
+    "place_by_mark": REF_PLACE_BY_MARK,
+}
 # Frames of r_d.
 RD_WORLD, RD_TARGET, RD_PICK, RD_PLACE = 0, 1, 2, 3
 _RD_CODES = {"world": RD_WORLD, "target": RD_TARGET, "pick": RD_PICK, "place": RD_PLACE}
 # Tool point kinds.
-TOOL_PALM, TOOL_CUP, TOOL_PINCH = 0, 1, 2
+TOOL_PALM, TOOL_CUP, TOOL_PINCH, TOOL_CAMERA = 0, 1, 2, 3
 # Finishing rules of the goal judgement.
 FINISH_BOTH, FINISH_ARM, FINISH_HAND, FINISH_EITHER = 0, 1, 2, 3
 _FINISH_CODES = {
@@ -127,6 +134,7 @@ class PhaseParameters:
     #: X_RT* = the phase's offset: the target tool frame T* in the reference frame R (or, with
     #: offset_in_part, the offset applied in the given part frame before the grasp frame).
     X_RT: RigidTransform
+    X_mark_offset: RigidTransform
     offset_in_part: bool
     tool_kind: int
     tool_finger: int
@@ -167,6 +175,8 @@ class PhaseParameters:
         tool_finger = tool_cup = -1
         if phase.tool_point == "palm":
             kind = TOOL_PALM
+        elif phase.tool_point == "camera":
+            kind = TOOL_CAMERA
         elif phase.tool_point == "pinch_centre":
             kind = TOOL_PINCH
         else:
@@ -197,6 +207,7 @@ class PhaseParameters:
             f_fng_ref=np.array(phase.f_fng_ref, dtype=float),
             reference=_REF_CODES[phase.reference],
             X_RT=_pose6(phase.offset),
+            X_mark_offset=_pose6(phase.mark_offset),
             offset_in_part=phase.offset_frame == "part",
             tool_kind=kind,
             tool_finger=tool_finger,

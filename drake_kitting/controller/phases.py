@@ -44,10 +44,10 @@ from drake_kitting.station import hand_geometry as hg
 
 DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
 
-REFERENCES = ("none", "pick", "place", "current")
+REFERENCES = ("none", "pick", "place", "current", "mark", "place_by_mark")
 R_D_FRAMES = ("world", "target", "pick", "place")
 FINISH_RULES = ("both", "arm", "hand", "either")
-TOOL_POINTS = ("palm", "pinch_centre", *hg.cup_names())
+TOOL_POINTS = ("palm", "camera", "pinch_centre", *hg.cup_names())
 
 #: Fields holding a 6x6 gain (scalar / diagonal / full matrix accepted).
 GAIN6_FIELDS = ("K_fh", "K_xa", "K_cam")
@@ -110,6 +110,13 @@ class Phase:
       ``pinch_centre`` (the mean of the fingers' large-cup lips — the pinching pads — weighted
       by ``pinch_weights``; the default [0.25, 0.25, 0.5] is the middle between the parallel
       pair 1-2 and finger 3) or ``palm`` (the palm face's centre).
+    * ``reference: mark``: the target is the upper system's given pose of the place fixture's
+      visual mark (``mark_pose``) composed with ``offset`` — e.g. the palm camera (``tool_point:
+      camera``) some height above the mark, before visual feedback (i_VFB) centres it.
+      ``reference: place_by_mark`` (our filling of the paper's "camera on the guide mark"): the
+      given place pose corrected by what the camera found, C ∘ place, where C = X_W,camera now ∘
+      (mark ∘ ``mark_offset``)⁻¹ — the camera's measured pose after alignment against where the
+      given mark said it would be (``mark_offset`` = the alignment phase's offset).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
       integrand is f_fng_i − f_fng_ref_i (the paper's form is f_fng_ref = 0).
     * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
@@ -146,6 +153,7 @@ class Phase:
     f_hnd_tare: bool = False
     offset: list[float] = vec(6)
     offset_frame: str = field(default="reference", metadata={"choices": ("reference", "part")})
+    mark_offset: list[float] = vec(6)
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
     f_fng_ref: list[float] = vec(3)
@@ -266,7 +274,7 @@ def _validate_phase(phase: Phase, file, path) -> None:
         raise InputError(file, f"{path}.pinch_weights", "must not all be zero")
     if phase.r_d_frame == "target" and phase.reference == "none":
         raise InputError(file, f"{path}.r_d_frame", "'target' needs a reference other than 'none'")
-    if phase.offset_frame == "part" and phase.reference not in ("pick", "place"):
+    if phase.offset_frame == "part" and phase.reference not in ("pick", "place", "place_by_mark"):
         raise InputError(file, f"{path}.offset_frame", "'part' needs reference pick or place")
     if phase.timeout <= phase.min_duration:
         raise InputError(

@@ -118,6 +118,13 @@ def _scenario_for(spec: TrialSpec, part: PartSpec) -> Scenario:
     return s.replace(parts=[placement], seed=spec.seed)
 
 
+def _true_mark_pose(station) -> RigidTransform:
+    """The place fixture's ``guide_mark`` frame in world (truth; used to derive the given one)."""
+    plant = station.plant
+    frame = plant.GetFrameByName("guide_mark", plant.GetModelInstanceByName("place_fixture"))
+    return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
+
+
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
@@ -137,11 +144,16 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     given_pick = perturb(X_true_part, spec.pick_error)
     nominal_seat = true_seat_pose(scenario, part)
     given_place = perturb(nominal_seat, spec.place_error)
+    # The mark is fixture data: given with the same error as the place pose (it is the same
+    # fixture, believed at the same wrong pose).
+    X_SM = nominal_seat.inverse() @ _true_mark_pose(station)
+    given_mark = given_place @ X_SM
     c = controller.diagram
     for name, value in (
         ("pick_pose", given_pick),
         ("place_pose", given_place),
         ("grasp_point", grasp_pose_in_part(part)),
+        ("mark_pose", given_mark),
     ):
         src = builder.AddSystem(ConstantValueSource(Value(value)))
         src.set_name(f"upper_system_{name}")

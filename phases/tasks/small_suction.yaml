@@ -1,12 +1,14 @@
-# Small-pad suction (e.g. the 1 cm resin part), placed by guide contact.
-# (small_suction_mark.yaml is the camera variant: visual feedback on the fixture's guide mark.)
+# Small-pad suction (e.g. the 1 cm resin part, whose suction spot is off its centre of mass),
+# placed by the camera on the guide mark (the paper's Table 2): the palm camera is centred on the
+# fixture's mark by visual feedback, and the given place pose is corrected by what it found.
 phases:
   - approach_pick_small_cup
   - descend_to_part_small_cup
   - suck_small_cup
   - lift_small_cup
-  - approach_place_small_cup
-  - descend_to_guide_bottom_small_cup
-  - slide_into_guide_corner_small_cup
+  - approach_guide_mark
+  - align_to_guide_mark
+  - approach_seat_by_mark
+  - descend_to_seat_by_mark
   - release_suction
   - retreat
