@@ -209,9 +209,12 @@ phases:
     reference: place_by_mark
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     offset_frame: part
-    offset: [0, 0, 0.015, 0, 0, 0]
+    # 0.4 mm clear of the guide's walls, so that the part's edge never lands on a wall's top.
+    offset: [0.0004, 0.0004, 0.015, 0, 0, 0]
     tool_point: finger_3_cup_small
     K_xa: [12, 12, 12, 8, 8, 8]
+    a_max: 4.0
+    v_max: 0.8
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
     eps_arm: 0.01
@@ -231,45 +234,54 @@ phases:
 
   # ------------------------------------------------------------------- three-finger pinch (2 vs 1)
   approach_pick_pinch_3: &approach_pick_pinch
-    description: over the given grasp point, 30 mm above, 1 and 2 parallel facing 3, open
+    description: over the given grasp point, 30 mm above, 1 and 2 parallel facing 3, open wide
     reference: pick
     offset: [0, 0, -0.03, 0, 0, 0]
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
-    q_d: [1.0472, -0.733, 1.0472, -0.733, 0, -0.733]
-    K_xa: [10, 10, 10, 8, 8, 8]
-    eps_arm: 0.01
-    v_max: 1.0
+    # -50 deg flex: the lips 106 mm apart, 18 mm clear of a 70 mm part's edges (10 mm pose error).
+    q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.02
+    v_max: 1.5
   descend_to_pinch_3: &descend_pinch
-    description: lower the open fingers until the pads are level with the grasp point
+    description: lower the open fingers until the pads are level with (2 mm above) the grasp point
     reference: pick
+    # 2 mm above: closing, the lips drop in the palm (7 mm from -50 to -31 deg) faster than the arm
+    # rises to hold them; lips that end below the edge lift it on their rims and tilt it.
+    offset: [0, 0, -0.002, 0, 0, 0]
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
-    K_xa: [10, 10, 10, 8, 8, 8]
-    eps_arm: 0.003
-    v_max: 0.3
+    K_xa: [20, 20, 20, 10, 10, 10]
+    eps_arm: 0.004
+    v_max: 0.4
   close_pinch_3: &close_pinch
-    description: close until each finger's pads read f_fng_ref; the arm follows the tips (is_hv)
+    description: close until each finger's pads read f_fng_ref; the arm holds the pinch centre
     reference: current
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
-    q_d: [1.0472, 0.6, 1.0472, 0.6, 0, 0.6]
-    K_xa: [10, 10, 0, 8, 8, 8]
-    is_hv: 1
+    # Flex 0 (fingers straight down) is just beyond contact for every part (a 70 mm edge at
+    # -31 deg, 30 mm at -11 deg): eq. (4)'s force integral only has to cancel the ramp's overshoot.
+    q_d: [1.0472, 0, 1.0472, 0, 0, 0]
+    # The lips, not the fingertips, carry the part: hold the pinch centre (lips at the measured
+    # flex) where it was. is_hv = 1 (the arm following the tips) lifts the lips ~7 mm while
+    # closing from -42 deg and levers the board out of plane.
+    K_xa: [10, 10, 30, 8, 8, 8]
+    is_hv: 0
     k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
-    k_ff: [0, -1500, 0, -1500, 0, -1500]
+    k_ff: [0, -3000, 0, -3000, 0, -3000]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
     f_fng_ref: [0.00075, 0.00075, 0.0015]
-    qdot_max: 2.0
+    qdot_max: 3.0
     min_duration: 0.1
     eps_arm: 0.01
     eps_hnd: 0.1
     finish: both
     timeout: 2.0
   lift_pinch_3: &lift_pinch
-    description: lift 60 mm, still regulating the grip
+    description: lift 40 mm, still regulating the grip
     reference: current
-    offset: [0, 0, -0.06, 0, 0, 0]
+    offset: [0, 0, -0.04, 0, 0, 0]
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
     K_xa: [10, 10, 10, 8, 8, 8]
@@ -277,51 +289,76 @@ phases:
     k_ff: [0, -1500, 0, -1500, 0, -1500]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
     f_fng_ref: [0.00075, 0.00075, 0.0015]
-    eps_arm: 0.01
+    eps_arm: 0.05
     eps_hnd: 0.3
     finish: arm
     v_max: 0.6
   approach_place_pinch_3: &approach_place_pinch
     <<: *lift_pinch
-    description: over the given seat, 12 mm off the guide's walls, 20 mm above
+    description: over the given seat, 18 mm off the guide's walls, 15 mm above
     reference: place
     offset_frame: part
-    offset: [0.012, 0.012, 0.02, 0, 0, 0]
-    v_max: 1.0
+    # 18 mm: a -10 mm place error still leaves the pads (5-6 mm beyond the part's edges, their
+    # lower rims below the 12 mm walls' tops) clear of the walls.
+    offset: [0.018, 0.018, 0.015, 0, 0, 0]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.02
+    v_max: 1.5
   descend_to_guide_bottom_pinch_3: &guide_bottom_pinch
     <<: *lift_pinch
-    description: lower the held part until it rests on the seat
+    description: lower the held part until it rests on the seat's bottom
     reference: place
     offset_frame: part
-    offset: [0.012, 0.012, 0, 0, 0, 0]
-    r_d: [0, 0, -0.04, 0, 0, 0]
-    K_xa: [10, 10, 0, 8, 8, 8]
+    # Aim 3 mm below the given seat height: the part's touch-down (f_hnd up) stops the descent.
+    offset: [0.018, 0.018, -0.003, 0, 0, 0]
+    K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.1, 0, 0, 0]
     f_hnd_tare: true
+    k_fd: 0
+    k_ff: 0
+    v_max: 0.1
     eps_arm: 0.003
     settle_time: 0.02
     timeout: 2.0
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
-    description: push the part towards the guide's corner until it stops
-    reference: place
-    offset: [0, 0, 0, 0, 0, 0]
+    description: rise 3 mm (the pads' rims clear the walls' tops) and push towards the guide's corner until it stops
+    reference: current
+    offset: [0, 0, -0.003, 0, 0, 0]
     r_d_frame: place
-    r_d: [-0.02, -0.02, -0.005, 0, 0, 0]
-    K_xa: [0, 0, 0, 8, 8, 8]
-    K_fh: [0.15, 0.15, 0.05, 0, 0, 0]
+    r_d: [-0.05, -0.05, 0, 0, 0, 0]
+    K_xa: [0, 0, 10, 8, 8, 8]
+    # K_fh f = r_d at about 0.13 N of tared f_hnd (a light part pressed on a wall reads little);
+    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons).
+    K_fh: [0.5, 0.5, 0, 0, 0, 0]
+    v_max: 0.08
+    # The fingers hold their command (no grip regulation): f_hnd x, y then change only with
+    # external loads; regulating, the grip's own imbalance (p1 + p2 - p3) swamps a wall's push.
+    k_fd: 0
+    k_ff: 0
     f_hnd_tare: true
-    eps_arm: 0.003
+    # At rest against both walls the arm creeps (the pads relax) well above 3 mm/s for ~0.8 s;
+    # 8 mm/s is below the free pushing speed (70 mm/s) and above that creep.
+    eps_arm: 0.008
     settle_time: 0.03
+    min_duration: 0.1
     timeout: 2.0
   open_pinch_3: &open_pinch
     description: open the fingers; the arm holds
     reference: current
     tool_point: palm
-    q_d: [1.0472, -0.733, 1.0472, -0.733, 0, -0.733]
+    q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
     K_xa: [10, 10, 10, 8, 8, 8]
     finish: hand
     min_duration: 0.05
+
+  retreat_pinch_3:
+    description: back 25 mm along the approach, clear of the part (open fingers)
+    reference: current
+    tool_point: palm
+    offset: [0, 0, -0.025, 0, 0, 0]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.02
 
   # ------------------------------------------------------- two-finger pinch (1 and 2 face to face)
   approach_pick_pinch_2:

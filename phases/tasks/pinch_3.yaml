@@ -9,4 +9,4 @@ phases:
   - descend_to_guide_bottom_pinch_3
   - slide_into_guide_corner_pinch_3
   - open_pinch_3
-  - retreat
+  - retreat_pinch_3
