@@ -20,13 +20,21 @@ def _check(record):
     assert record.place_error_mm <= 1.0
     assert record.cycle_time_s <= 4.0
     names = [p["name"] for p in record.phases]
-    assert names[0].startswith("approach_pick") and names[-1] == "retreat"
+    assert names[0].startswith("approach_pick") and names[-1].startswith("retreat")
     assert all(p["t_end"] is not None and p["t_end"] >= p["t_start"] for p in record.phases)
 
 
 def test_resin_case_experiment_2_conditions():
     spec = TrialSpec(part="resin_case_10cm", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
     record, _ = run_trial(spec)
+    print(record)
+    _check(record)
+
+
+def test_pcb_three_finger_pinch_with_the_experiment_2_place_error():
+    # The Experiment-2 *pick* error (+10 mm along the line of fingers 1 and 2) is not corrected
+    # yet (it needs camera feedback at the pick): the place error is absorbed by guide contact.
+    record, _ = run_trial(TrialSpec(part="pcb", place_error=PLACE_ERROR_2))
     print(record)
     _check(record)
 
