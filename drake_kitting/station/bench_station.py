@@ -59,18 +59,20 @@ def bench_station(repeats: int = 3, json_path: str | None = None) -> dict:
     """Median real-time factor of the scripted 4 s pick, with and without the camera."""
     out: dict = {"duration_s": DURATION, "repeats": repeats}
     for camera in (True, False):
-        rtf, frames = [], 0
+        rtf, cpu_rtf, frames = [], [], 0
         for _ in range(repeats):
             rig = scripted_pick(camera=camera)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             rig.advance(DURATION)
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             rtf.append(DURATION / wall)
+            cpu_rtf.append(DURATION / cpu)
             if camera:
                 frames = int(rig.port("camera_frame_count")[0])
         key = "rtf_scripted_pick" + ("" if camera else "_no_camera")
         out[key] = statistics.median(rtf)
         out[key + "_spread"] = [min(rtf), max(rtf)]
+        out[key.replace("rtf", "cpu_rtf")] = statistics.median(cpu_rtf)
         out[key.replace("rtf", "step_ms")] = 1000.0 * DURATION / out[key] / (DURATION / 0.001)
         if camera:
             out["camera_frames"] = frames
@@ -86,11 +88,13 @@ def print_report(r: dict) -> None:
     print(
         f"  with camera ({r['camera_frames']} frames): real-time factor "
         f"{r['rtf_scripted_pick']:.2f} (spread {r['rtf_scripted_pick_spread'][0]:.2f}–"
-        f"{r['rtf_scripted_pick_spread'][1]:.2f}), {r['step_ms_scripted_pick']:.2f} ms per step"
+        f"{r['rtf_scripted_pick_spread'][1]:.2f}), {r['step_ms_scripted_pick']:.2f} ms per step; "
+        f"CPU-time real-time factor {r['cpu_rtf_scripted_pick']:.2f}"
     )
     print(
         f"  without camera: real-time factor {r['rtf_scripted_pick_no_camera']:.2f}, "
-        f"{r['step_ms_scripted_pick_no_camera']:.2f} ms per step"
+        f"{r['step_ms_scripted_pick_no_camera']:.2f} ms per step; "
+        f"CPU-time real-time factor {r['cpu_rtf_scripted_pick_no_camera']:.2f}"
     )
     print(f"  peak memory {r['peak_rss_mb']:.0f} MB")
 

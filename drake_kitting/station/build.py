@@ -79,6 +79,9 @@ class Station:
     hand_driver: HandDriver
     meshcat: Meshcat | None = None
     visualizer: MeshcatVisualizer | None = None
+    #: The SceneGraph holding the renderer (a mirror of the plant's perception geometry; None
+    #: without the camera).
+    render_scene_graph: object = None
 
     def part_pose(self, context, k: int = 0) -> RigidTransform:
         """Ground truth for scoring: the true pose of part k in world."""
@@ -252,8 +255,9 @@ def make_station(
         "finger_position_command": hand_driver.GetInputPort("finger_position_command"),
         "suction_command": suction.GetInputPort("suction_command"),
     }
+    render_scene_graph = None
     if camera:
-        sensor = add_palm_camera(builder, plant, scene_graph, scenario.camera)
+        sensor, render_scene_graph = add_palm_camera(builder, plant, scene_graph, scenario.camera)
         shutter = builder.AddSystem(CameraShutter(scenario.camera))
         shutter.set_name("camera_shutter")
         builder.Connect(sensor.color_image_output_port(), shutter.GetInputPort("color_image"))
@@ -286,6 +290,7 @@ def make_station(
         hand_driver=hand_driver,
         meshcat=meshcat,
         visualizer=visualizer,
+        render_scene_graph=render_scene_graph,
     )
 
 

@@ -37,7 +37,7 @@ def look_at(eye, target) -> RigidTransform:
 
 def render_overview(rig, path: str, width: int = 800, height: int = 600) -> None:
     """Render the scene from a fixed viewpoint into a PNG file."""
-    sg = rig.station.scene_graph
+    sg = rig.station.render_scene_graph
     core = RenderCameraCore(
         RENDERER,
         CameraInfo(width, height, np.radians(50.0)),

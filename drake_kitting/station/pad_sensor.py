@@ -43,6 +43,9 @@ class PadSensors(LeafSystem):
         self._quantum = np.tile(
             [config.push_quantum, config.tilt_quantum, config.tilt_quantum], hg.NUM_CUPS
         )
+        # Quantisation, precomputed for the per-step output (q = 0: no quantisation).
+        self._quantised = self._quantum > 0
+        self._divisor = np.where(self._quantised, self._quantum, 1.0)
         std = np.tile([config.push_noise, config.tilt_noise, config.tilt_noise], hg.NUM_CUPS)
         rng = np.random.default_rng(np.random.SeedSequence([seed, 0x9AD]))
         self._noise = rng.standard_normal((_NOISE_TABLE, n)) * std
@@ -70,7 +73,6 @@ class PadSensors(LeafSystem):
 
     def _calc(self, context, output: BasicVector):
         oldest = context.get_discrete_state_vector().value()[: self._n]
-        q = self._quantum
         output.SetFromVector(
-            np.where(q > 0, np.round(oldest / np.where(q > 0, q, 1.0)) * q, oldest)
+            np.where(self._quantised, np.round(oldest / self._divisor) * self._quantum, oldest)
         )

@@ -75,7 +75,9 @@ class ScriptedMotion(LeafSystem):
         self._traj = trajectory
         self._gain = gain
         self._damping = damping
-        self._arm_v = [j.velocity_start() for j in _arm_joints(plant)]
+        self._arm_v = np.array([j.velocity_start() for j in _arm_joints(plant)])
+        self._damping_eye = damping * np.eye(6)
+        self._p0 = np.zeros(3)
         self._schedules = {"suction": suction, "fingers": fingers, "camera": camera}
         self._q_in = self.DeclareVectorInputPort("arm_position", 6)
         self._rates = self.DeclareDiscreteState(6)
@@ -117,11 +119,11 @@ class ScriptedMotion(LeafSystem):
             self._context,
             JacobianWrtVariable.kV,
             self._frame,
-            np.zeros(3),
+            self._p0,
             self._plant.world_frame(),
             self._plant.world_frame(),
         )[:, self._arm_v]
-        JJt = J @ J.T + self._damping * np.eye(6)
+        JJt = J @ J.T + self._damping_eye
         discrete_state.get_mutable_vector().SetFromVector(
             J.T @ np.linalg.solve(JJt, np.concatenate([w, v]))
         )

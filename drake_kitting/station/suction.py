@@ -74,11 +74,19 @@ class SuctionCups(LeafSystem):
         ]
         # The geometries that can be sucked: every proximity geometry of a part body.
         self._part_bodies = list(part_bodies)
+        # Plain ints for the body indices: comparing pydrake BodyIndex objects costs ~1 µs a time,
+        # and the rim test below compares every query result, every step.
         self._geometry_to_body = {}
+        self._body_geometries = {}
         for body in self._part_bodies:
-            for gid in plant.GetCollisionGeometriesForBody(body):
-                self._geometry_to_body[gid] = body.index()
+            gids = set(plant.GetCollisionGeometriesForBody(body))
+            self._body_geometries[int(body.index())] = gids
+            for gid in gids:
+                self._geometry_to_body[gid] = int(body.index())
 
+        # Per-step first-order lag factors of the pressure.
+        self._a_build = 1.0 - math.exp(-time_step / config.tau_build)
+        self._a_vent = 1.0 - math.exp(-time_step / config.tau_vent)
         self._command = self.DeclareVectorInputPort("suction_command", hg.NUM_CUPS)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate()
@@ -124,15 +132,15 @@ class SuctionCups(LeafSystem):
             return math.inf, None, p_WLo, None
         nearest = min(centre, key=lambda d: d.distance)
         body = self._geometry_to_body[nearest.id_G]
-        rim_W = X_WL.multiply(self._rim_L[k])
+        geometries = self._body_geometries[body]
+        rim_W = X_WL.multiply(self._rim_L[k]).T.copy()  # one point per row
         gap = -math.inf
-        for j in range(RIM_POINTS):
-            ds = [
-                d.distance
-                for d in query.ComputeSignedDistanceToPoint(rim_W[:, j], band)
-                if self._geometry_to_body.get(d.id_G) == body
-            ]
-            gap = max(gap, min(ds) if ds else math.inf)
+        for p_WR in rim_W:
+            d_min = math.inf  # nothing of the body within the band: the seal is open there
+            for d in query.ComputeSignedDistanceToPoint(p_WR, band):
+                if d.id_G in geometries and d.distance < d_min:
+                    d_min = d.distance
+            gap = max(gap, d_min)
             if gap == math.inf:
                 break
         return gap, body, p_WLo, p_WLo - nearest.distance * nearest.grad_W
@@ -148,8 +156,7 @@ class SuctionCups(LeafSystem):
         pressure, seal, body, p_ON = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
         command = self._command.Eval(context)
         poses = None
-        a_build = 1.0 - math.exp(-self._dt / c.tau_build)
-        a_vent = 1.0 - math.exp(-self._dt / c.tau_vent)
+        a_build, a_vent = self._a_build, self._a_vent
         for k in range(n):
             on = command[k] > 0.5
             if not on and pressure[k] < _P_EPS:
