@@ -94,6 +94,33 @@ def _cmd_experiment(args) -> int:
     return 0 if all(r.success for r in records) else 1
 
 
+def _cmd_montecarlo(args) -> int:
+    from tqdm import tqdm
+
+    from drake_kitting.config.part import list_parts, load_part
+    from drake_kitting.kitting.montecarlo import plot_histograms, run_montecarlo, summarize
+
+    if args.trials < 1:
+        raise InputError("<command line>", "--trials", "must be at least 1")
+    if args.workers < 1:
+        raise InputError("<command line>", "--workers", "must be at least 1")
+    parts = list_parts() if args.part == "all" else [args.part]
+    for p in parts:
+        load_part(p)  # bad names fail here, before anything is simulated
+    with tqdm(
+        total=len(parts) * args.trials, desc="montecarlo", unit="trial", disable=args.no_progress
+    ) as bar:
+        records = run_montecarlo(
+            parts, args.trials, seed=args.seed, workers=args.workers, progress=bar
+        )
+    print(summarize(records))
+    if args.json:
+        _write_json(args.json, records)
+    if args.plot:
+        plot_histograms(records, args.plot)
+    return 0 if all(r.success for r in records) else 1
+
+
 def _cmd_diagram(args) -> int:
     from drake_kitting.kitting.trial import TrialSpec, build_trial
 
@@ -172,6 +199,16 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--json", default=None)
     e.add_argument("--no-progress", action="store_true")
     e.set_defaults(func=_cmd_experiment)
+
+    m = sub.add_parser("montecarlo", help="Monte Carlo over pose errors and sensor scales")
+    m.add_argument("--part", default="resin_case_10cm", help="a part name, a part file or 'all'")
+    m.add_argument("--trials", type=int, default=10)
+    m.add_argument("--workers", type=int, default=1, help="local worker processes")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--json", default=None)
+    m.add_argument("--plot", default=None, help="PNG of cycle-time and error histograms")
+    m.add_argument("--no-progress", action="store_true")
+    m.set_defaults(func=_cmd_montecarlo)
 
     d = sub.add_parser("diagram", help="write the whole diagram as Graphviz dot (and SVG)")
     d.add_argument("--out", default="diagram.dot")
