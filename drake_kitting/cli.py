@@ -141,6 +141,13 @@ def _cmd_diagram(args) -> int:
     return 0
 
 
+def _cmd_bench(args) -> int:
+    from drake_kitting.bench import print_bench, run_bench
+
+    print_bench(run_bench(quick=args.quick, json_path=args.json))
+    return 0
+
+
 def _cmd_station(args) -> int:
     from drake_kitting.station.demo import run_station_demo
 
@@ -215,6 +222,11 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--part", default="resin_case_10cm")
     d.add_argument("--depth", type=int, default=2)
     d.set_defaults(func=_cmd_diagram)
+
+    bb = sub.add_parser("bench", help="the speed figures: tick, vision, render, RTF, Monte Carlo")
+    bb.add_argument("--quick", action="store_true", help="fewer repeats")
+    bb.add_argument("--json", default=None)
+    bb.set_defaults(func=_cmd_bench)
 
     s = sub.add_parser("station", help="simulate the station's scripted pick and write a picture")
     s.add_argument(

@@ -118,3 +118,17 @@ def test_cli_diagram_names_the_five_blocks(tmp_path):
         "pad_sensors",
     ):
         assert block in dot, block
+
+
+def test_bench_render_and_step_measure_real_renders_and_steps():
+    from drake_kitting.bench import _render_and_step
+
+    r = _render_and_step(5)
+    assert r["render_ms_median"] > 0.1  # a real VTK render, not a cached image
+    assert r["plant_step_ms_median"] > 0.01
+
+
+def test_trial_without_camera_still_kits_a_guide_contact_part():
+    record, trial = run_trial(TrialSpec(part="resin_case_10cm", camera=False))
+    assert not trial.station.diagram.HasOutputPort("camera_image")
+    _check(record)

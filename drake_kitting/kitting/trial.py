@@ -19,7 +19,7 @@ from pydrake.common.value import Value
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource, VectorLogSink
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
 from drake_kitting.config.part import PartSpec, grasp_pose_in_part, load_part
 from drake_kitting.controller.diagram import build_controller, connect_to_station
@@ -64,6 +64,8 @@ class TrialSpec:
     task: str | None = None
     #: Simulated time limit of the whole cycle [s] (each phase also has its own timeout).
     time_limit: float = 10.0
+    #: Build the palm camera (False: no renderer; vision phases then see "no feature").
+    camera: bool = True
 
 
 @dataclass
@@ -130,14 +132,20 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     part = load_part(spec.part)
     task = load_task(spec.task or task_path(part.grasp_method))
     scenario = _scenario_for(spec, part)
-    station = make_station(scenario, meshcat=meshcat)
+    station = make_station(scenario, meshcat=meshcat, camera=spec.camera)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
     controller = build_controller(builder, task, initial_finger_position=None)
-    mark = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
-    features = builder.AddSystem(CameraFeatureExtractor(mark, rate_hz=scenario.camera.rate_hz))
-    features.set_name("camera_feature_extractor")
-    connect_to_station(builder, controller, station.diagram, features)
+    if spec.camera:
+        mark = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
+        features = builder.AddSystem(CameraFeatureExtractor(mark, rate_hz=scenario.camera.rate_hz))
+        features.set_name("camera_feature_extractor")
+        connect_to_station(builder, controller, station.diagram, features)
+    else:
+        connect_to_station(builder, controller, station.diagram)
+        blind = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+        blind.set_name("no_camera")
+        builder.Connect(blind.get_output_port(), controller.diagram.GetInputPort("camera_features"))
 
     # The upper system: the given poses, with their errors.
     X_true_part = pose6(scenario.pick_surface_pose) @ pose6(scenario.parts[0].pose)

@@ -1,0 +1,115 @@
+"""``drake-kitting bench``: the project's speed figures in one run (issue 6, first version).
+
+Medians over repeats, and their spread, of: the controller tick (all Figure-2 blocks and the
+converters, no physics), camera feature extraction (320×240 and 640×480), a palm-camera render
+and a station step at rest, the real-time factor of a full kitting cycle (the 1 cm part's task,
+which looks through the camera, and the 10 cm case's with no camera built), Monte Carlo
+throughput with 1 and 2 worker processes, and the peak memory of this process.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import statistics
+import time
+
+import numpy as np
+
+
+def _render_and_step(repeats: int) -> dict:
+    from pydrake.systems.analysis import Simulator
+
+    from drake_kitting.station.build import fix_default_inputs, make_station
+    from drake_kitting.station.scenario import load_scenario
+
+    st = make_station(load_scenario())
+    sim = Simulator(st.diagram)
+    ctx = sim.get_mutable_context()
+    fix_default_inputs(st, ctx)
+    sim.AdvanceTo(0.05)
+    steps = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        sim.AdvanceTo(ctx.get_time() + 0.001)
+        steps.append(1000.0 * (time.perf_counter() - t0))
+    sensor = st.diagram.GetSubsystemByName("palm_camera")
+    renders = []
+    for _ in range(max(10, repeats // 20)):
+        sim.AdvanceTo(ctx.get_time() + 0.001)  # new poses: the next render is not cached
+        sc = sensor.GetMyContextFromRoot(ctx)
+        t0 = time.perf_counter()
+        sensor.color_image_output_port().Eval(sc)
+        renders.append(1000.0 * (time.perf_counter() - t0))
+    return {
+        "plant_step_ms_median": statistics.median(steps),
+        "plant_step_ms_p90": float(np.percentile(steps, 90)),
+        "render_ms_median": statistics.median(renders),
+        "render_ms_p90": float(np.percentile(renders, 90)),
+    }
+
+
+def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, bool]:
+    from drake_kitting.kitting.trial import TrialSpec, run_trial
+
+    values, ok = [], True
+    for _ in range(repeats):
+        record, trial = run_trial(TrialSpec(part=part, camera=camera))
+        values.append(trial.context.get_time() / record.wall_time_s)
+        ok = ok and record.success
+    return statistics.median(values), ok
+
+
+def _mc_rate(workers: int, trials: int) -> float:
+    from drake_kitting.kitting.montecarlo import run_montecarlo
+
+    t0 = time.perf_counter()
+    run_montecarlo(["resin_case_10cm"], trials=trials, seed=0, workers=workers)
+    return 60.0 * trials / (time.perf_counter() - t0)
+
+
+def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
+    from drake_kitting.controller.bench_tick import bench_controller_tick
+    from drake_kitting.station.bench_vision import bench_vision
+
+    n = 1 if quick else 3
+    out: dict = {"quick": quick}
+    tick = bench_controller_tick(500 if quick else 3000)
+    out["controller_tick_us_median"] = tick["controller_tick_us_median"]
+    out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
+    out.update(bench_vision(50 if quick else 200))
+    out.update(_render_and_step(200 if quick else 1000))
+    out["rtf_full_cycle"], _ = _rtf("resin_part_1cm", True, n)
+    out["rtf_full_cycle_no_camera"], _ = _rtf("resin_case_10cm", False, n)
+    trials = 2 if quick else 4
+    out["mc_trials_per_min_1"] = _mc_rate(1, trials)
+    out["mc_trials_per_min_2"] = _mc_rate(2, 2 * trials)
+    out["mc_speedup_2_workers"] = out["mc_trials_per_min_2"] / out["mc_trials_per_min_1"]
+    out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump(out, f, indent=2)
+    return out
+
+
+def print_bench(r: dict) -> None:
+    rows = [
+        ("controller tick (every term), median", r["controller_tick_us_median"], "µs", "≤ 100"),
+        (
+            "controller tick (typical phase), median",
+            r["controller_tick_us_typical_median"],
+            "µs",
+            "≤ 100",
+        ),
+        ("feature extraction 320×240, median", r["vision_ms_median"], "ms", "≤ 1"),
+        ("feature extraction 640×480, median", r["vision_640_ms_median"], "ms", ""),
+        ("palm-camera render, median", r["render_ms_median"], "ms", ""),
+        ("station step at rest, median", r["plant_step_ms_median"], "ms", ""),
+        ("full cycle RTF (1 cm part, camera)", r["rtf_full_cycle"], "", "≥ 1 (aim 2)"),
+        ("full cycle RTF (10 cm case, no camera)", r["rtf_full_cycle_no_camera"], "", "≥ 1"),
+        ("Monte Carlo, 1 worker", r["mc_trials_per_min_1"], "trials/min", ""),
+        ("Monte Carlo, 2 workers", r["mc_trials_per_min_2"], "trials/min", "≥ 1.7 × 1 worker"),
+        ("peak memory", r["peak_rss_mb"], "MB", "≤ 1500"),
+    ]
+    for name, value, unit, target in rows:
+        print(f"{name:<42} {value:>10.3f} {unit:<11} {target}")
