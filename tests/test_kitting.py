@@ -132,3 +132,11 @@ def test_trial_without_camera_still_kits_a_guide_contact_part():
     record, trial = run_trial(TrialSpec(part="resin_case_10cm", camera=False))
     assert not trial.station.diagram.HasOutputPort("camera_image")
     _check(record)
+
+
+def test_cli_run_writes_a_meshcat_replay_and_a_plot(tmp_path):
+    html, png = tmp_path / "replay.html", tmp_path / "cycle.png"
+    assert main(["run", "--html", str(html), "--plot", str(png)]) == 0
+    text = html.read_text()
+    assert "<html" in text.lower() and "animation" in text and len(text) > 100_000
+    assert png.stat().st_size > 50_000
