@@ -49,15 +49,15 @@ def _render_and_step(repeats: int) -> dict:
     }
 
 
-def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, bool]:
+def _rtf(part: str, camera: bool, repeats: int) -> float:
+    """Median real-time factor of a full kitting cycle of ``part`` (simulated / wall time)."""
     from drake_kitting.kitting.trial import TrialSpec, run_trial
 
-    values, ok = [], True
+    values = []
     for _ in range(repeats):
         record, trial = run_trial(TrialSpec(part=part, camera=camera))
         values.append(trial.context.get_time() / record.wall_time_s)
-        ok = ok and record.success
-    return statistics.median(values), ok
+    return statistics.median(values)
 
 
 def _mc_rate(workers: int, trials: int) -> float:
@@ -79,8 +79,8 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
     out.update(bench_vision(50 if quick else 200))
     out.update(_render_and_step(200 if quick else 1000))
-    out["rtf_full_cycle"], _ = _rtf("resin_part_1cm", True, n)
-    out["rtf_full_cycle_no_camera"], _ = _rtf("resin_case_10cm", False, n)
+    out["rtf_full_cycle"] = _rtf("resin_part_1cm", True, n)
+    out["rtf_full_cycle_no_camera"] = _rtf("resin_case_10cm", False, n)
     trials = 2 if quick else 4
     out["mc_trials_per_min_1"] = _mc_rate(1, trials)
     out["mc_trials_per_min_2"] = _mc_rate(2, 2 * trials)

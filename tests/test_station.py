@@ -13,7 +13,7 @@ from drake_kitting.config.part import load_part
 from drake_kitting.errors import InputError
 from drake_kitting.station import hand_geometry as hg
 from drake_kitting.station.build import fix_default_inputs, make_station
-from drake_kitting.station.rig import build_rig
+from drake_kitting.station.rig import DOWN, build_rig
 from drake_kitting.station.scenario import (
     PartPlacement,
     load_scenario,
@@ -63,7 +63,7 @@ def _monitor(rig, frame):
 
 def test_large_cup_lifts_holds_1g_and_releases_the_case():
     s = _scenario("resin_case_10cm")
-    grasp, spec = _grasp_world(s, "resin_case_10cm")
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
     lift, side = 0.10, 0.10
     # Lateral move: one rest-to-rest cubic of 0.10 m in T s; peak acceleration 6 d / T² ≈ 1 g.
     T = math.sqrt(6 * side / 9.81)
@@ -112,7 +112,6 @@ def test_large_cup_lifts_holds_1g_and_releases_the_case():
     released = [r[0] for r in after if np.linalg.norm((r[1] - r[2]) - offset_held) > 0.002]
     assert released, "the case never left the cup"
     assert released[0] - t_off < 0.100, f"let go after {1000 * (released[0] - t_off):.0f} ms"
-    del spec
 
 
 def test_cup_beyond_its_capture_band_exerts_no_force_and_within_it_does():
@@ -223,9 +222,6 @@ def test_pad_tilt_on_a_1p5_degree_slope(axis):
     rig.advance(1.3)
     r = rig.port("pad_readings")[3 * F3_LARGE : 3 * F3_LARGE + 3]
     # Expected: the tilts that turn the undeflected lip normal onto the surface's inward normal.
-    R_WC = rig.frame_pose(frame).rotation()  # deflected lip; undeflected is the commanded DOWN
-    from drake_kitting.station.rig import DOWN
-
     d = DOWN.inverse().multiply(-X_WS.rotation().col(2))
     expected = np.array([math.atan2(-d[1], d[2]), math.asin(d[0])])
     print(axis, "tilt readings (deg)", np.degrees(r[1:]), "expected", np.degrees(expected))
@@ -233,7 +229,6 @@ def test_pad_tilt_on_a_1p5_degree_slope(axis):
     assert np.sign(r[1 + big]) == np.sign(expected[big])
     assert abs(r[1 + big] - expected[big]) < 0.2 * abs(expected[big])
     assert abs(r[2 - big]) < 0.2 * abs(expected[big])
-    del R_WC
 
 
 def test_palm_camera_centroid_moves_as_intrinsics_predict():
