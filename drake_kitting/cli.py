@@ -8,20 +8,112 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import re
 import sys
 from pathlib import Path
 
 from drake_kitting.errors import InputError
+
+CMDLINE = "<command line>"
+#: Largest accepted given-pose error: x, y, z [mm], roll, pitch, yaw [deg].
+POSE_ERROR_LIMIT = (500.0, 500.0, 500.0, 90.0, 90.0, 90.0)
+SEED_MAX = 2**32 - 1
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is an InputError: one line, exit code 2, nothing run; and
+    ``-1e4``, ``-inf``, ``-nan`` are values (negative numbers), not options."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE
+        )
+
+    def error(self, message):
+        field = self.prog
+        if message.startswith("argument ") and ": " in message:
+            field, message = message[len("argument ") :].split(": ", 1)
+            field = field.split("/")[-1]  # "-h/--help" style: the long name
+        raise InputError(CMDLINE, field, message)
 
 
 def _six(values, option) -> list[float]:
     try:
         out = [float(v) for v in values]
     except ValueError:
-        raise InputError("<command line>", option, f"expected 6 numbers, got {values}") from None
-    if any(v != v or v in (float("inf"), float("-inf")) for v in out):
-        raise InputError("<command line>", option, "must be finite")
+        raise InputError(CMDLINE, option, f"expected 6 numbers, got {values}") from None
+    if not all(math.isfinite(v) for v in out):
+        raise InputError(CMDLINE, option, f"must be finite, got {values}")
+    for v, limit, name in zip(out, POSE_ERROR_LIMIT, "XYZRPW", strict=True):
+        if abs(v) > limit:
+            unit = "mm" if name in "XYZ" else "deg"
+            raise InputError(CMDLINE, option, f"{name} = {v:g} is beyond ±{limit:g} {unit}")
     return out
+
+
+def _at_least(value: int, minimum: int, option: str) -> int:
+    if value < minimum:
+        raise InputError(CMDLINE, option, f"must be at least {minimum}, got {value}")
+    return value
+
+
+def _seed(value: int, option: str = "--seed") -> int:
+    if not 0 <= value <= SEED_MAX:
+        raise InputError(CMDLINE, option, f"must be within 0..{SEED_MAX}, got {value}")
+    return value
+
+
+def _positive(value: float, option: str) -> float:
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(CMDLINE, option, f"must be a finite number > 0, got {value!r}")
+    return value
+
+
+def _out_path(path, option: str):
+    """An output file: its folder must exist and it must not be a folder (checked up front)."""
+    if path is None:
+        return None
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(CMDLINE, option, f"{path} is a directory, not a file")
+    if not p.parent.is_dir():
+        raise InputError(CMDLINE, option, f"no such directory {str(p.parent)!r} for {path}")
+    return path
+
+
+def _part_arg(value: str, option: str = "--part"):
+    """Load the part a CLI option names; unknown names and missing files name the option."""
+    from drake_kitting.config.part import load_part, part_path
+
+    try:
+        path = part_path(value)
+    except InputError as e:
+        raise InputError(CMDLINE, option, e.message) from None
+    if not path.is_file():
+        raise InputError(CMDLINE, option, f"no such part file {str(path)!r}")
+    return load_part(path)
+
+
+def _scenario_arg(value, option: str = "--scenario"):
+    from drake_kitting.station.scenario import load_scenario
+
+    if value is None:
+        return None
+    if not Path(value).is_file():
+        raise InputError(CMDLINE, option, f"no such scenario file {value!r}")
+    return load_scenario(value)
+
+
+def _task_arg(value, option: str = "--task"):
+    from drake_kitting.controller.phases import load_task
+
+    if value is None:
+        return None
+    if not Path(value).is_file():
+        raise InputError(CMDLINE, option, f"no such task file {value!r}")
+    return load_task(value)
 
 
 def _write_json(path, records) -> None:
@@ -31,11 +123,17 @@ def _write_json(path, records) -> None:
 def _cmd_run(args) -> int:
     from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 
+    # Every input is checked before anything is built or simulated.
+    _part_arg(args.part)
+    _task_arg(args.task)
+    for path, option in ((args.html, "--html"), (args.plot, "--plot"), (args.json, "--json")):
+        _out_path(path, option)
     spec = TrialSpec(
         part=args.part,
-        seed=args.seed,
+        seed=_seed(args.seed),
         pick_error=_six(args.pick_error, "--pick-error"),
         place_error=_six(args.place_error, "--place-error"),
+        scenario=_scenario_arg(args.scenario),
         task=args.task,
     )
     meshcat = None
@@ -81,9 +179,9 @@ def _cmd_experiment(args) -> int:
     )
 
     if args.number not in (1, 2):
-        raise InputError("<command line>", "experiment", f"no experiment {args.number} (1 or 2)")
-    if args.trials < 1:
-        raise InputError("<command line>", "--trials", "must be at least 1")
+        raise InputError(CMDLINE, "experiment", f"no experiment {args.number} (1 or 2)")
+    _at_least(args.trials, 1, "--trials")
+    _out_path(args.json, "--json")
     records = run_experiment(args.number, trials=args.trials, progress=not args.no_progress)
     print(format_table(records))
     print()
@@ -97,22 +195,52 @@ def _cmd_experiment(args) -> int:
 def _cmd_montecarlo(args) -> int:
     from tqdm import tqdm
 
-    from drake_kitting.config.part import list_parts, load_part
-    from drake_kitting.kitting.montecarlo import plot_histograms, run_montecarlo, summarize
+    from drake_kitting.config.part import list_parts
+    from drake_kitting.kitting.montecarlo import (
+        check_scheduler_address,
+        connect_scheduler,
+        plot_histograms,
+        run_montecarlo,
+        summarize,
+    )
 
-    if args.trials < 1:
-        raise InputError("<command line>", "--trials", "must be at least 1")
-    if args.workers < 1:
-        raise InputError("<command line>", "--workers", "must be at least 1")
+    # Every input is checked before anything is simulated (and before any connection).
+    _at_least(args.trials, 1, "--trials")
+    if args.workers is not None:
+        _at_least(args.workers, 1, "--workers")
+        if args.scheduler is not None:
+            raise InputError(
+                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
+            )
+    _seed(args.seed)
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
     parts = list_parts() if args.part == "all" else [args.part]
     for p in parts:
-        load_part(p)  # bad names fail here, before anything is simulated
-    with tqdm(
-        total=len(parts) * args.trials, desc="montecarlo", unit="trial", disable=args.no_progress
-    ) as bar:
-        records = run_montecarlo(
-            parts, args.trials, seed=args.seed, workers=args.workers, progress=bar
-        )
+        _part_arg(p)
+    scenario = _scenario_arg(args.scenario)
+    _out_path(args.json, "--json")
+    _out_path(args.plot, "--plot")
+    client = connect_scheduler(args.scheduler) if args.scheduler is not None else None
+    try:
+        with tqdm(
+            total=len(parts) * args.trials,
+            desc="montecarlo",
+            unit="trial",
+            disable=args.no_progress,
+        ) as bar:
+            records = run_montecarlo(
+                parts,
+                args.trials,
+                seed=args.seed,
+                workers=args.workers or 1,
+                progress=bar,
+                scheduler=client,
+                scenario=scenario,
+            )
+    finally:
+        if client is not None:
+            client.close()
     print(summarize(records))
     if args.json:
         _write_json(args.json, records)
@@ -124,6 +252,9 @@ def _cmd_montecarlo(args) -> int:
 def _cmd_diagram(args) -> int:
     from drake_kitting.kitting.trial import TrialSpec, build_trial
 
+    _part_arg(args.part)
+    _at_least(args.depth, 1, "--depth")
+    _out_path(args.out, "--out")
     trial = build_trial(TrialSpec(part=args.part))
     dot = trial.diagram.GetGraphvizString(max_depth=args.depth)
     out = Path(args.out)
@@ -144,6 +275,7 @@ def _cmd_diagram(args) -> int:
 def _cmd_bench(args) -> int:
     from drake_kitting.bench import print_bench, run_bench
 
+    _out_path(args.json, "--json")
     print_bench(run_bench(quick=args.quick, json_path=args.json))
     return 0
 
@@ -151,6 +283,9 @@ def _cmd_bench(args) -> int:
 def _cmd_station(args) -> int:
     from drake_kitting.station.demo import run_station_demo
 
+    _scenario_arg(args.scenario)
+    _positive(args.duration, "--duration")
+    _out_path(args.out, "--out")
     result = run_station_demo(
         scenario_path=args.scenario,
         duration=args.duration,
@@ -168,12 +303,14 @@ def _cmd_station(args) -> int:
 def _cmd_bench_station(args) -> int:
     from drake_kitting.station.bench_station import bench_station, print_report
 
+    _at_least(args.repeats, 1, "--repeats")
+    _out_path(args.json, "--json")
     print_report(bench_station(repeats=args.repeats, json_path=args.json))
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="drake-kitting", description=__doc__.splitlines()[0])
+    p = _Parser(prog="drake-kitting", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="one kitting cycle of a part")
@@ -194,6 +331,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="given minus true place pose: x y z [mm] roll pitch yaw [deg]",
     )
     r.add_argument("--task", default=None, help="task file (default: the part's grasp method's)")
+    r.add_argument(
+        "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
+    )
     r.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     r.add_argument("--html", default=None, help="write a self-contained Meshcat replay")
     r.add_argument("--plot", default=None, help="write a PNG of the abstract data")
@@ -210,8 +350,17 @@ def build_parser() -> argparse.ArgumentParser:
     m = sub.add_parser("montecarlo", help="Monte Carlo over pose errors and sensor scales")
     m.add_argument("--part", default="resin_case_10cm", help="a part name, a part file or 'all'")
     m.add_argument("--trials", type=int, default=10)
-    m.add_argument("--workers", type=int, default=1, help="local worker processes")
+    m.add_argument("--workers", type=int, default=None, help="local worker processes (default 1)")
+    m.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the trials on a Dask cluster, e.g. tcp://10.0.0.5:8786 (not with --workers)",
+    )
     m.add_argument("--seed", type=int, default=0)
+    m.add_argument(
+        "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
+    )
     m.add_argument("--json", default=None)
     m.add_argument("--plot", default=None, help="PNG of cycle-time and error histograms")
     m.add_argument("--no-progress", action="store_true")
@@ -246,8 +395,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(argv)
         return args.func(args)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)

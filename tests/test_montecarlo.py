@@ -1,6 +1,10 @@
-"""Monte Carlo (issue 5, local pool): draws within bounds, same seeds → same records anywhere."""
+"""Monte Carlo (issue 5): draws within bounds, same seeds → same records anywhere and always."""
 
 from __future__ import annotations
+
+import os
+import subprocess
+import sys
 
 import numpy as np
 
@@ -23,3 +27,30 @@ def test_same_seeds_give_identical_records_serially_and_in_a_process_pool():
     pooled = run_montecarlo(["resin_case_10cm"], trials=2, seed=11, workers=2)
     assert [r.as_json() for r in serial] == [r.as_json() for r in pooled]
     assert serial[0].as_json() != serial[1].as_json()
+
+
+def test_the_same_seed_gives_bit_identical_records_in_two_runs(tmp_path):
+    """One Monte Carlo trial (random pose errors and sensor scales) run twice, in two fresh
+    processes with different hash seeds; the JSON records must be equal byte for byte.
+
+    ``TrialRecord.wall_time_s`` is the record's only wall-clock field and ``as_json`` (so the
+    JSON file) already leaves it out: nothing else is excluded.
+    """
+    outs = [tmp_path / f"run{k}.json" for k in range(2)]
+    argv = ["montecarlo", "--part", "resin_case_10cm", "--trials", "1", "--seed", "5"]
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-m", "drake_kitting", *argv, "--no-progress", "--json", str(out)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, "PYTHONHASHSEED": str(k)},
+        )
+        for k, out in enumerate(outs)
+    ]
+    for proc in procs:
+        _, err = proc.communicate(timeout=600)
+        assert proc.returncode in (0, 1), err
+    first, second = (out.read_text() for out in outs)
+    assert first == second
+    assert "wall_time_s" not in first

@@ -8,23 +8,35 @@ Each trial draws, from its own seed (``numpy.random.SeedSequence([seed, k])``):
   claim that the sensors need no precise calibration, DESIGN §2.1); sensor noise stays on.
 
 The same seed gives the same trial whatever the executor: a trial's draw depends only on its
-``(seed, k)``, and the simulation is deterministic. Not yet here: camera scale errors, the Dask
-executor, fault injection (the rest of issue 5).
+``(seed, k)``, and the simulation is deterministic. Executors: in this process (``workers=1``), a
+local process pool (``workers`` > 1), or a Dask distributed cluster (``scheduler=ADDRESS``: every
+worker needs this package installed and, for part or scenario *files*, the same paths). The
+records come back in job order whichever runs them. Not yet here: camera scale errors, fault
+injection (the rest of issue 5).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import re
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
+from drake_kitting.errors import InputError
 from drake_kitting.kitting.trial import TrialRecord, TrialSpec, run_trial
-from drake_kitting.station.scenario import load_scenario
+from drake_kitting.station.scenario import Scenario, load_scenario
 
 POSE_ERROR_BOUNDS = np.array([10.0, 10.0, 3.0, 1.5, 1.5, 1.5])  # mm, deg
 SCALE_ERROR = 0.30
+#: How long to try to reach a Dask scheduler before giving up [s].
+CONNECT_TIMEOUT_S = 10.0
+#: ``[tcp://|tls://]host:port``; host a name, an IPv4 address or a bracketed IPv6 address.
+_ADDRESS_RE = re.compile(
+    r"^(?:(tcp|tls)://)?(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]*))"
+    r":(\d{1,5})$"
+)
 
 
 @dataclass
@@ -47,9 +59,11 @@ def draw(seed: int, k: int) -> Draw:
     )
 
 
-def trial_spec(part: str, seed: int, k: int) -> TrialSpec:
+def trial_spec(part: str, seed: int, k: int, scenario: Scenario | None = None) -> TrialSpec:
+    """Trial ``k``: ``scenario`` (default ``scenarios/default.yaml``) with the draw's sensor
+    scales, and the draw's pose errors."""
     d = draw(seed, k)
-    s = load_scenario()
+    s = scenario if scenario is not None else load_scenario()
     pad = dataclasses.replace(s.pad_sensor, push_scale=d.push_scale, tilt_scale=d.tilt_scale)
     return TrialSpec(
         part=part,
@@ -61,14 +75,106 @@ def trial_spec(part: str, seed: int, k: int) -> TrialSpec:
 
 
 def _run_one(job) -> TrialRecord:
-    part, seed, k = job
-    record, _ = run_trial(trial_spec(part, seed, k), trial_index=k)
+    part, seed, k, scenario = job
+    record, _ = run_trial(trial_spec(part, seed, k, scenario), trial_index=k)
     return record
 
 
-def run_montecarlo(parts, trials: int, seed: int = 0, workers: int = 1, progress=None):
-    """All trials of all parts; ``workers`` > 1 runs them in a local process pool."""
-    jobs = [(p, seed, k) for p in parts for k in range(trials)]
+def check_scheduler_address(address: str, option: str = "--scheduler") -> str:
+    """``address`` if it is a well-formed ``[tcp://|tls://]host:port``, else an InputError.
+
+    Only the form is checked (no connection); :func:`run_montecarlo` connects.
+    """
+    m = _ADDRESS_RE.match(address.strip()) if isinstance(address, str) else None
+    if m is None or not 1 <= int(m.group(3)) <= 65535:
+        raise InputError(
+            "<command line>",
+            option,
+            f"expected a Dask scheduler address [tcp://|tls://]HOST:PORT (port 1..65535), "
+            f"got {address!r}",
+        )
+    return address.strip() if m.group(1) else f"tcp://{address.strip()}"
+
+
+def _probe(address: str) -> dict:
+    """Ask ``address`` who it is (one ``identity`` message), bounded by CONNECT_TIMEOUT_S."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+
+    from distributed.comm import connect
+
+    async def probe():
+        comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await asyncio.wait_for(comm.read(), CONNECT_TIMEOUT_S)
+        finally:
+            comm.abort()
+
+    # In a thread of its own: the caller may already run an event loop (a notebook).
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, probe()).result()
+
+
+def connect_scheduler(address: str, option: str = "--scheduler"):
+    """A ``distributed.Client`` of the scheduler at ``address``; an InputError naming
+    ``option`` if the address is malformed or no Dask scheduler answers there in time."""
+    from distributed import Client
+
+    address = check_scheduler_address(address, option)
+    try:
+        identity = _probe(address)
+    except Exception as e:  # refused, timed out, or something that does not speak Dask
+        raise InputError(
+            "<command line>",
+            option,
+            f"no Dask scheduler answered at {address} within {CONNECT_TIMEOUT_S:g} s "
+            f"({type(e).__name__}: {e})",
+        ) from None
+    if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
+        raise InputError("<command line>", option, f"{address} is not a Dask scheduler")
+    return Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+
+
+def _run_on_dask(jobs, scheduler, progress):
+    from distributed import as_completed
+
+    own = isinstance(scheduler, str)
+    client = connect_scheduler(scheduler) if own else scheduler
+    try:
+        futures = client.map(_run_one, jobs, pure=False)
+        try:
+            for _ in as_completed(futures, loop=client.loop):
+                if progress is not None:
+                    progress.update(1)
+            return client.gather(futures)
+        finally:
+            client.cancel(futures)
+    finally:
+        if own:
+            client.close()
+
+
+def run_montecarlo(
+    parts,
+    trials: int,
+    seed: int = 0,
+    workers: int = 1,
+    progress=None,
+    scheduler=None,
+    scenario: Scenario | None = None,
+):
+    """All trials of all parts, in job order (part by part, ``k`` = 0 .. ``trials`` - 1).
+
+    ``workers`` > 1 runs them in a local process pool; ``scheduler`` (a Dask scheduler address,
+    e.g. ``tcp://10.0.0.5:8786``, or a ``distributed.Client``, which is left open) on that Dask
+    cluster instead. ``progress``: anything with
+    ``update(n)`` (a ``tqdm`` bar), told of each finished trial. ``scenario``: the world of every
+    trial (default ``scenarios/default.yaml``); its pad-sensor scales are replaced by the draws.
+    """
+    jobs = [(p, seed, k, scenario) for p in parts for k in range(trials)]
+    if scheduler is not None:
+        return _run_on_dask(jobs, scheduler, progress)
     if workers <= 1:
         results = map(_run_one, jobs)
         pool = None
