@@ -145,6 +145,18 @@ def test_part_file_with_a_python_tag_is_not_executed(capsys, no_simulation, tmp_
     assert not marker.exists()
 
 
+def test_part_file_with_a_key_given_twice(capsys, no_simulation, tmp_path):
+    text = yaml.safe_dump(_part_data()) + "mass: 0.2\n"
+    path = _part_file(tmp_path, text=text)
+    _expect_2(capsys, ["run", "--part", path], f"{path}: <root>: malformed YAML", "duplicate key")
+
+
+def test_part_file_that_is_not_text(capsys, no_simulation, tmp_path):
+    path = tmp_path / f"{PART}.yaml"
+    path.write_bytes(b"name: resin_case_10cm\nmass: \xff\xfe\n")
+    _expect_2(capsys, ["run", "--part", path], f"{path}: <root>: not UTF-8")
+
+
 def test_part_file_with_an_unknown_key(capsys, no_simulation, tmp_path):
     path = _part_file(tmp_path, {**_part_data(), "colour": "grey"})
     _expect_2(capsys, ["run", "--part", path], f"{path}: colour: unknown key")

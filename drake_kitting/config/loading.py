@@ -1,11 +1,13 @@
 """Typed YAML loading with one-line errors that name the file and the field.
 
-Files are parsed with ``yaml.safe_load`` and converted with Drake's ``yaml_load_typed`` (the
-``examples/hardware_sim`` pattern). Drake's own errors do not say *where* a value is wrong
-("The fields ['zz'] were unknown to the schema"), so before handing the data to Drake we walk it
-against the dataclass' type hints and report the exact field path (``phases[3].eps_arm``) for
-unknown keys, missing required fields, wrong types, wrong shapes and non-finite numbers. After
-conversion, per-field constraints declared in ``dataclasses.field(metadata=...)`` are checked:
+Files are parsed with a ``yaml.SafeLoader`` (plain data only: no tag constructs an object; a key
+given twice in one mapping is an error, not a silent overwrite) and converted with Drake's
+``yaml_load_typed`` (the ``examples/hardware_sim`` pattern). Drake's own errors do not say
+*where* a value is wrong ("The fields ['zz'] were unknown to the schema"), so before handing the
+data to Drake we walk it against the dataclass' type hints and report the exact field path
+(``phases[3].eps_arm``) for unknown keys, missing required fields, wrong types, wrong shapes
+and non-finite numbers. After conversion, per-field constraints declared in
+``dataclasses.field(metadata=...)`` are checked:
 
 * ``required=True``: the key must be present in the YAML;
 * ``shape=(n,)`` or ``shape=((n, m), ...)``: allowed list shapes (a ``6`` also accepts a scalar
@@ -199,15 +201,42 @@ def _flatten_numbers(value) -> list[float]:
     return []
 
 
+class _StrictSafeLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that rejects a key given twice in one mapping (``<<`` merges may still
+    be overridden, as YAML intends)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                duplicate = key in seen
+                seen.add(key)
+            except TypeError:  # an unhashable key: SafeLoader reports it below
+                continue
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    "while constructing a mapping",
+                    node.start_mark,
+                    f"duplicate key {key!r}",
+                    key_node.start_mark,
+                )
+        return super().construct_mapping(node, deep=deep)
+
+
 def read_yaml(path: str | Path) -> Any:
     """Parse a YAML file safely; a missing file or malformed YAML gives a one-line InputError."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise InputError(path, None, f"cannot read file ({e.strerror or e})") from None
+    except UnicodeDecodeError as e:
+        raise InputError(path, None, f"not UTF-8 text (byte {e.start})") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_StrictSafeLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
