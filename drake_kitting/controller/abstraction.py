@@ -44,7 +44,7 @@ import math
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import (
@@ -108,7 +108,8 @@ class AbstractData:
     v_arm_norm (1), qdot_act_norm (1), sealed (6), camera_valid (1), p_PT (3), p_WT (3),
     jacobian (6x6), X_WP_matrix (4x4), R_WP (3x3 array), entry (the record latched at phase
     entry, :data:`ENTRY_SIZE`: phase key, R_WT* row-major, p_WT*, the rotation of r_d's frame
-    row-major, the f_hnd tare), R_rd (3x3 array: r_d's frame in world, this phase), fingers
+    row-major, the f_hnd tare), entry_new (the record was made at this tick: phase entry, for the
+    latch), R_rd (3x3 array: r_d's frame in world, this phase), fingers
     (a :class:`FingerKinematics` at q_act).
     """
 
@@ -129,6 +130,7 @@ class AbstractData:
         self.X_WP_matrix = np.eye(4)
         self.R_WP = np.eye(3)
         self.entry = np.zeros(ENTRY_SIZE)
+        self.entry_new = False  # entry was made at this tick (the state had another phase's)
         self.R_rd = np.eye(3)
         self.fingers = FingerKinematics()  # at q_act (this holder's own: one per context)
 
@@ -193,26 +195,22 @@ class Abstraction(LeafSystem):
         self._mark = self.DeclareAbstractInputPort("mark_pose", Value(RigidTransform()))
 
         self._s_entry = self.DeclareDiscreteState(np.zeros(ENTRY_SIZE))
-        self._cache = self.DeclareCacheEntry(
+        # The bus: computed once per tick (a cached output), the named outputs read from it.
+        self._data = self.DeclareAbstractOutputPort(
             "abstract_data",
-            ValueProducer(allocate=lambda: Value[object](AbstractData()), calc=self._compute),
+            lambda: Value[object](AbstractData()),
+            self._compute,
             {self.all_input_ports_ticket(), self.xd_ticket()},
         )
-        deps = {self._cache.ticket()}
-        cache = self._cache
+        deps = {self._data.cache_entry().ticket()}
+        eval_data = self._data.EvalAbstract
 
         def vector_output(name, size, attr):
             def calc(context, output):
-                output.SetFromVector(getattr(cache.Eval(context), attr))
+                output.SetFromVector(getattr(eval_data(context).get_value(), attr))
 
             self.DeclareVectorOutputPort(name, size, calc, deps)
 
-        self.DeclareAbstractOutputPort(
-            "abstract_data",
-            lambda: Value[object](AbstractData()),
-            lambda context, output: output.set_value(cache.Eval(context)),
-            deps,
-        )
         vector_output("delta_x", 6, "delta_x")
         vector_output("pose_error", 6, "pose_error")
         vector_output("f_hnd", 6, "f_hnd")
@@ -229,20 +227,22 @@ class Abstraction(LeafSystem):
         self.DeclareAbstractOutputPort(
             "hand_pose",
             lambda: Value(RigidTransform()),
-            lambda context, output: output.set_value(cache.Eval(context).X_WP),
+            lambda context, output: output.set_value(eval_data(context).get_value().X_WP),
             deps,
         )
         self.DeclareAbstractOutputPort(
             "tool_pose",
             lambda: Value(RigidTransform()),
-            lambda context, output: output.set_value(cache.Eval(context).tool_pose()),
+            lambda context, output: output.set_value(eval_data(context).get_value().tool_pose()),
             deps,
         )
         vector_output("tool_point", 3, "p_PT")
         self.DeclareVectorOutputPort(
             "tool_jacobian",
             36,
-            lambda context, output: output.SetFromVector(cache.Eval(context).jacobian.ravel()),
+            lambda context, output: output.SetFromVector(
+                eval_data(context).get_value().jacobian.ravel()
+            ),
             deps,
         )
         vector_output("suction_sealed", hg.NUM_CUPS, "sealed")
@@ -255,14 +255,13 @@ class Abstraction(LeafSystem):
         return self._model
 
     def _latch_entry(self, context, discrete_state) -> None:
-        key = self._params.Eval(context).key
-        latched = discrete_state.get_mutable_value(self._s_entry)
-        if latched[0] != key:
-            latched[:] = self._cache.Eval(context).entry
+        d = self._data.EvalAbstract(context).get_value()
+        if d.entry_new:  # this tick made the phase-entry record: keep it
+            discrete_state.get_mutable_value(self._s_entry)[:] = d.entry
 
     def _compute(self, context, value) -> None:
         d = value.get_mutable_value()
-        p = self._params.Eval(context)
+        p = self._params.EvalAbstract(context).get_value()
         model, fk = self._model, d.fingers
 
         # Kinematics: the palm by FK, the fingers in closed form, the phase's tool point.
@@ -308,7 +307,8 @@ class Abstraction(LeafSystem):
 
         # The record of phase entry: latched in the state, or made now at the entry tick.
         entry = context.get_discrete_state(self._s_entry).get_value()
-        if entry[0] != p.key:
+        d.entry_new = entry[0] != p.key
+        if d.entry_new:
             entry = self._entry_record(context, p, d, f_W)
         if p.f_hnd_tare:
             t = entry[_I_TARE : _I_TARE + 3].tolist()

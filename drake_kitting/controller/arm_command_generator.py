@@ -54,10 +54,14 @@ class ArmCommandGenerator(LeafSystem):
         self.DeclareVectorOutputPort("x_cmd", 6, self._calc)
 
     def _calc(self, context, output) -> None:
-        p = self._params.Eval(context)
-        d = self._data.Eval(context)
+        p = self._params.EvalAbstract(context).get_value()
+        d = self._data.EvalAbstract(context).get_value()
+        qdot_cmd = self._qdot_cmd.Eval(context) if p.use_hv else None
+        ramp_time = None
+        if p.a_max > 0.0:
+            ramp_time = context.get_time() - self._t_entry.Eval(context)[0]
         output.SetFromVector(
-            self.command(p, d.f_hnd, d.delta_x, d.fingers, d.R_WP, context, R_rd=d.R_rd)
+            self._command(p, d.f_hnd, d.delta_x, d.fingers, d.R_WP, qdot_cmd, d.R_rd, ramp_time)
         )
 
     def command(self, p, f_hnd, delta_x, fingers, R_WP, context=None, qdot_cmd=None, R_rd=None):
@@ -65,33 +69,72 @@ class ArmCommandGenerator(LeafSystem):
 
         ``fingers``: a :class:`FingerKinematics` updated to q_act (or the six angles q_act).
         ``R_rd``: the rotation of the frame r_d is given in (when not the world)."""
-        if p.r_d_frame:
-            x = np.concatenate([R_rd @ p.r_d[0:3], R_rd @ p.r_d[3:6]])
-        else:
-            x = p.r_d.copy()
-        if p.use_fh:
-            x += p.K_fh @ f_hnd
-        if p.use_xa:
-            x += p.K_xa @ delta_x
-        if p.use_hv:
-            if qdot_cmd is None:
-                qdot_cmd = self._qdot_cmd.Eval(context)
-            x[0:3] -= p.is_hv * self.hv_term(fingers, qdot_cmd, R_WP)
-        v_max = p.v_max
+        if p.use_hv and qdot_cmd is None:
+            qdot_cmd = self._qdot_cmd.Eval(context)
+        ramp_time = None
         if p.a_max > 0.0 and context is not None:
-            ramp = p.a_max * (context.get_time() - self._t_entry.Eval(context)[0])
-            v_max = min(v_max, max(ramp, 1e-3))
-        limit_twist(x, v_max, p.w_max)
+            ramp_time = context.get_time() - self._t_entry.Eval(context)[0]
+        return np.array(self._command(p, f_hnd, delta_x, fingers, R_WP, qdot_cmd, R_rd, ramp_time))
+
+    def _command(self, p, f_hnd, delta_x, fingers, R_WP, qdot_cmd, R_rd, ramp_time) -> list:
+        """Eq. (1) on plain floats (a 6-list); gains' zero entries are skipped."""
+        if p.r_d_frame:
+            R = R_rd.tolist()
+            r = p.r_d_list
+            x = [*_mul(R, r[0:3]), *_mul(R, r[3:6])]
+        else:
+            x = p.r_d_list.copy()
+        if p.use_fh:
+            f = f_hnd.tolist()
+            for i, terms in p.K_fh_rows:
+                x[i] += sum([k * f[j] for j, k in terms])
+        if p.use_xa:
+            dx = delta_x.tolist()
+            for i, terms in p.K_xa_rows:
+                x[i] += sum([k * dx[j] for j, k in terms])
+        if p.use_hv:
+            hx, hy, hz = self._hv(fingers, qdot_cmd, R_WP)
+            is_hv = p.is_hv
+            x[0] -= is_hv * hx
+            x[1] -= is_hv * hy
+            x[2] -= is_hv * hz
+        v_max = p.v_max
+        if ramp_time is not None:
+            v_max = min(v_max, max(p.a_max * ramp_time, 1e-3))
+        _limit(x, v_max, p.w_max)
         return x
 
     def hv_term(self, fingers, qdot_cmd, R_WP) -> np.ndarray:
         """ave_i(J(q_act_i) q̇_cmd_i) of eqs. (1)-(2) in world axes (3: a velocity).
 
         ``fingers``: a :class:`FingerKinematics` at q_act, or the six angles q_act."""
+        return np.array(self._hv(fingers, qdot_cmd, R_WP))
+
+    def _hv(self, fingers, qdot_cmd, R_WP) -> list:
         if not isinstance(fingers, FingerKinematics):
             self._fingers.update(list(fingers))
             fingers = self._fingers
-        return R_WP @ np.array(fingers.mean_fingertip_velocity(qdot_cmd))
+        R = R_WP.tolist() if isinstance(R_WP, np.ndarray) else R_WP
+        return _mul(R, fingers.mean_fingertip_velocity(qdot_cmd))
+
+
+def _mul(R, v) -> list:
+    """R v for a 3x3 nested list R and a 3-sequence v."""
+    x, y, z = v
+    return [r[0] * x + r[1] * y + r[2] * z for r in R]
+
+
+def _limit(x: list, v_max: float, w_max: float) -> None:
+    """:func:`limit_twist` on a 6-list."""
+    x0, x1, x2, x3, x4, x5 = x
+    v = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    if v > v_max:
+        s = v_max / v
+        x[0], x[1], x[2] = x0 * s, x1 * s, x2 * s
+    w = math.sqrt(x3 * x3 + x4 * x4 + x5 * x5)
+    if w > w_max:
+        s = w_max / w
+        x[3], x[4], x[5] = x3 * s, x4 * s, x5 * s
 
 
 def limit_twist(x: np.ndarray, v_max: float, w_max: float) -> None:

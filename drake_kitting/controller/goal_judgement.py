@@ -64,8 +64,8 @@ class GoalJudgement(LeafSystem):
         task_end_time (1): when the task finished or failed [s]; -1 while running.
         phase_start_times (n): when each phase began [s]; -1 if not reached.
 
-    The state is one record (abstract state) changed by a periodic *unrestricted* update only
-    when something changes (a phase ends, arm or hand comes to or leaves rest): on the other
+    The state is one record (a discrete state vector) changed by a periodic *unrestricted* update
+    only when something changes (a phase ends, arm or hand comes to or leaves rest): on the other
     ticks the update reports "did nothing", so the phase id, the extractor's parameters and
     everything computed from them stay cached (a measured ~15 µs of the tick). Drake applies
     unrestricted updates before discrete ones at the same time, so the other blocks start a
@@ -79,12 +79,14 @@ class GoalJudgement(LeafSystem):
         self._n = int(num_phases)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
-        self._s = self.DeclareAbstractState(Value[object](self._initial_record(0.0)))
-        deps = {self.abstract_state_ticket(self._s)}
+        # A numeric record: copied by Drake in C++ at each update (an abstract Python value
+        # would be deep-copied).
+        self._s = self.DeclareDiscreteState(self._initial_record(0.0))
+        deps = {self.discrete_state_ticket(self._s)}
 
         def output(name, size, sl):
             def calc(context, out):
-                out.SetFromVector(context.get_abstract_state(self._s).get_value()[sl])
+                out.SetFromVector(context.get_discrete_state(self._s).get_value()[sl])
 
             self.DeclareVectorOutputPort(name, size, calc, deps)
 
@@ -113,20 +115,20 @@ class GoalJudgement(LeafSystem):
     def record(self, context) -> np.ndarray:
         """The judgement's state: [phase, start, status, reason, end, arm at rest since,
         hand at rest since (-1: not at rest), phase start times (n)] (a copy)."""
-        return context.get_abstract_state(self._s).get_value().copy()
+        return context.get_discrete_state(self._s).get_value().copy()
 
     def _initialize(self, context, state):
-        state.get_mutable_abstract_state(self._s).set_value(
-            self._initial_record(context.get_time())
+        state.get_mutable_discrete_state().set_value(
+            self._s, self._initial_record(context.get_time())
         )
 
     def _update(self, context, state):
-        r = context.get_abstract_state(self._s).get_value()
+        r = context.get_discrete_state(self._s).get_value()
         phase, start, status, _, _, arm_since0, hand_since0 = r[0:_STARTS].tolist()
         if status != RUNNING:
             return EventStatus.DidNothing()
-        p = self._params.Eval(context)
-        d = self._data.Eval(context)
+        p = self._params.EvalAbstract(context).get_value()
+        d = self._data.EvalAbstract(context).get_value()
         t = context.get_time()
 
         camera_ok = p.i_VFB == 0.0 or d.camera_valid[0] > 0.5
@@ -143,8 +145,8 @@ class GoalJudgement(LeafSystem):
         if t - start + _EPS_T >= p.min_duration:
             arm_rest = arm_since >= 0.0 and t - arm_since + _EPS_T >= p.settle_time
             hand_rest = hand_since >= 0.0 and t - hand_since + _EPS_T >= p.settle_time
-            sealed = d.sealed > 0.5 if p.use_vacuum else None
-            if sealed is not None and not sealed[p.hold_vacuum].all():
+            sealed = d.sealed.tolist() if p.use_vacuum else None
+            if sealed is not None and not all(sealed[i] > 0.5 for i in p.hold_vacuum_index):
                 outcome = (FAILED, REASON_VACUUM_LOST)
             else:
                 if p.finish == FINISH_BOTH:
@@ -156,7 +158,7 @@ class GoalJudgement(LeafSystem):
                 else:
                     finished = arm_rest or hand_rest
                 if finished and sealed is not None:
-                    finished = bool(sealed[p.require_vacuum].all())
+                    finished = all(sealed[i] > 0.5 for i in p.require_vacuum_index)
                 if finished:
                     advance = True
                 elif t - start + _EPS_T >= p.timeout:
@@ -177,7 +179,7 @@ class GoalJudgement(LeafSystem):
         if outcome is not None:
             new[_CODE], new[_REASON] = outcome
             new[_END] = t
-        state.get_mutable_abstract_state(self._s).set_value(new)
+        state.get_mutable_discrete_state().set_value(self._s, new)
         return EventStatus.Succeeded()
 
 

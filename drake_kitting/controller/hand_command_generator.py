@@ -79,14 +79,14 @@ class HandCommandGenerator(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
 
     def _initialize(self, context, discrete_state) -> None:
-        q = np.clip(self._data.Eval(context).q_act, self._lower, self._upper)
+        q = np.clip(self._data.EvalAbstract(context).get_value().q_act, self._lower, self._upper)
         discrete_state.set_value(self._s_q, q)
         discrete_state.set_value(self._s_qdot, np.zeros(_NJ))
         discrete_state.set_value(self._s_int, np.concatenate([[0.0], np.zeros(6), q]))
 
     def _update(self, context, discrete_state) -> None:
         # The update's output starts as a copy of the state: read it, write it in place.
-        p = self._params.Eval(context)
+        p = self._params.EvalAbstract(context).get_value()
         x_arr = discrete_state.get_mutable_value(self._s_int)
         q_arr = discrete_state.get_mutable_value(self._s_q)
         x = x_arr.tolist()
@@ -110,7 +110,7 @@ class HandCommandGenerator(LeafSystem):
                 base[j] += dq
             x[7:13] = base
         if p.use_hand_integrals:
-            d = self._data.Eval(context)
+            d = self._data.EvalAbstract(context).get_value()
             target = self.integrate(p, x, d.delta_f_fng.tolist(), d.f_fng.tolist())
         else:
             target = base

@@ -98,6 +98,20 @@ def _mask(cups: list[str]) -> np.ndarray:
     return m
 
 
+def _index(cups: list[str]) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.flatnonzero(_mask(cups)))
+
+
+def _rows(K: np.ndarray) -> tuple:
+    """K's nonzero entries by row: ((i, ((j, K_ij), ...)), ...), rows without any left out."""
+    rows = []
+    for i in range(K.shape[0]):
+        terms = tuple((j, float(K[i, j])) for j in range(K.shape[1]) if K[i, j] != 0.0)
+        if terms:
+            rows.append((i, terms))
+    return tuple(rows)
+
+
 def _pose6(values) -> RigidTransform:
     v = np.asarray(values, dtype=float)
     return RigidTransform(RollPitchYaw(np.radians(v[3:6])), v[0:3])
@@ -165,6 +179,14 @@ class PhaseParameters:
     k_fd_list: list = field(default_factory=lambda: [0.0] * 6)
     k_ff_list: list = field(default_factory=lambda: [0.0] * 6)
     f_fng_ref_list: list = field(default_factory=lambda: [0.0] * 3)
+    r_d_list: list = field(default_factory=lambda: [0.0] * 6)
+    #: The nonzero entries of K_fh / K_xa by row: ((i, ((j, K_ij), ...)), ...) (eq. (1)'s
+    #: products on plain floats, zero gains skipped).
+    K_fh_rows: tuple = ()
+    K_xa_rows: tuple = ()
+    #: Cup indices of require_vacuum / hold_vacuum.
+    require_vacuum_index: tuple = ()
+    hold_vacuum_index: tuple = ()
 
     @classmethod
     def from_phase(cls, index: int, name: str, phase: Phase) -> "PhaseParameters":
@@ -235,6 +257,11 @@ class PhaseParameters:
             k_fd_list=k_fd.tolist(),
             k_ff_list=k_ff.tolist(),
             f_fng_ref_list=[float(v) for v in phase.f_fng_ref],
+            r_d_list=[float(v) for v in phase.r_d],
+            K_fh_rows=_rows(K_fh),
+            K_xa_rows=_rows(K_xa),
+            require_vacuum_index=_index(phase.require_vacuum),
+            hold_vacuum_index=_index(phase.hold_vacuum),
         )
 
     def make_hold(self, num_phases: int) -> "PhaseParameters":
@@ -265,6 +292,9 @@ class PhaseParameters:
             use_vacuum=False,
             k_fd_list=[0.0] * 6,
             k_ff_list=[0.0] * 6,
+            r_d_list=[0.0] * 6,
+            K_fh_rows=(),
+            K_xa_rows=(),
         )
 
 

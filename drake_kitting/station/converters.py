@@ -87,7 +87,7 @@ class TwistToJointRates(LeafSystem):
         return qdot
 
     def _update(self, context, discrete_state) -> None:
-        J = self._data.Eval(context).jacobian
+        J = self._data.EvalAbstract(context).get_value().jacobian
         discrete_state.get_mutable_value(self._s)[:] = self.joint_rates(
             J, self._x_cmd.Eval(context)
         )
@@ -116,7 +116,9 @@ class SuctionCommands(LeafSystem):
         self.DeclareVectorOutputPort(
             "suction_command",
             hg.NUM_CUPS,
-            lambda context, output: output.SetFromVector(self._params.Eval(context).suction),
+            lambda context, output: output.SetFromVector(
+                self._params.EvalAbstract(context).get_value().suction
+            ),
             {self.input_port_ticket(self._params.get_index())},
         )
 
@@ -130,6 +132,8 @@ class CameraEnable(LeafSystem):
         self.DeclareVectorOutputPort(
             "camera_enable",
             1,
-            lambda context, output: output.SetFromVector(self._params.Eval(context).camera_enable),
+            lambda context, output: output.SetFromVector(
+                self._params.EvalAbstract(context).get_value().camera_enable
+            ),
             {self.input_port_ticket(self._params.get_index())},
         )
