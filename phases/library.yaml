@@ -210,7 +210,7 @@ phases:
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     offset_frame: part
     # 0.4 mm clear of the guide's walls, so that the part's edge never lands on a wall's top.
-    offset: [0.0004, 0.0004, 0.015, 0, 0, 0]
+    offset: [0, 0, 0.015, 0, 0, 0]
     tool_point: finger_3_cup_small
     K_xa: [12, 12, 12, 8, 8, 8]
     a_max: 4.0
@@ -344,10 +344,14 @@ phases:
     min_duration: 0.1
     timeout: 2.0
   open_pinch_3: &open_pinch
-    description: open the fingers; the arm holds
+    # Opening fast and wide flings the released board off the guide's walls (0.8-1.5 mm at
+    # qdot_max 1.5-4 rad/s to -50 deg flex); too little opening drags it on the retreat (2 mm
+    # at -35.5 deg). Measured on the PCB: -43 deg at 1 rad/s leaves it within 0.4 mm (0.33 s).
+    description: open the fingers gently, just clear of the part; the arm holds
     reference: current
     tool_point: palm
-    q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
+    q_d: [1.0472, -0.75, 1.0472, -0.75, 0, -0.75]
+    qdot_max: 1.0
     K_xa: [10, 10, 10, 8, 8, 8]
     finish: hand
     min_duration: 0.05

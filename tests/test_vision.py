@@ -404,3 +404,37 @@ def test_drake_no_render_when_disabled(rendered_scene):
     assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 1.0
     port.FixValue(context, [0.0])
     assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 0.0
+
+
+def test_extractor_selects_the_feature_by_enable_value():
+    """enable = k looks for specs[k - 1]; switching k reports nothing stale from the other."""
+    img = disc_on_patch((150.0, 110.0), 12.0)
+    red = FeatureSpec(
+        kind="color_blob",
+        color_rgb=[200, 40, 30],
+        tolerance=40.0,
+        min_area_px=50.0,
+        max_area_px=20000.0,
+    )
+    cv2.rectangle(img, (200, 60), (230, 80), (200, 40, 30, 255), -1)
+    extractor = CameraFeatureExtractor([DARK, red], rate_hz=RATE_HZ)
+    assert [s.kind for s in extractor.specs] == ["dark_blob", "color_blob"]
+    context = extractor.CreateDefaultContext()
+    image = ImageRgba8U(W, H)
+    image.mutable_data[:] = img
+    extractor.GetInputPort("color_image").FixValue(context, image)
+    enable = extractor.GetInputPort("enable")
+    out = extractor.GetOutputPort("camera_features")
+    simulator = Simulator(extractor, context)
+    enable.FixValue(context, [1.0])
+    simulator.AdvanceTo(1.5 / RATE_HZ)
+    valid, du, dv, _ = out.Eval(context)
+    assert valid == 1.0
+    assert (du, dv) == pytest.approx((150.0 - 159.5, 110.0 - 119.5), abs=0.2)
+    # The part's feature (2): until an update has looked for it, nothing (not the disc).
+    enable.FixValue(context, [2.0])
+    assert out.Eval(context)[0] == 0.0
+    simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
+    valid, du, dv, _ = out.Eval(context)
+    assert valid == 1.0
+    assert (du, dv) == pytest.approx((215.0 - 159.5, 70.0 - 119.5), abs=0.6)

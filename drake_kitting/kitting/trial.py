@@ -32,6 +32,7 @@ from drake_kitting.kitting.scoring import (
     placement_error,
     true_seat_pose,
 )
+from drake_kitting.kitting.teach import optical_centre
 from drake_kitting.paths import PHASES_DIR
 from drake_kitting.station.build import make_station
 from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
@@ -137,7 +138,14 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     builder.AddSystem(station.diagram)
     controller = build_controller(builder, task, initial_finger_position=None)
     if spec.camera:
-        mark = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
+        centre = list(optical_centre(scenario.camera))
+        mark = FeatureSpec(
+            kind="dark_blob",
+            tolerance=60.0,
+            min_area_px=20.0,
+            max_area_px=5000.0,
+            reference_px=centre,
+        )
         features = builder.AddSystem(CameraFeatureExtractor(mark, rate_hz=scenario.camera.rate_hz))
         features.set_name("camera_feature_extractor")
         connect_to_station(builder, controller, station.diagram, features)

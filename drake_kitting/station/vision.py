@@ -268,7 +268,9 @@ class CameraFeatureExtractor(LeafSystem):
 
     Input ports:
         color_image: ``ImageRgba8U`` (e.g. ``RgbdSensor.color_image_output_port()``).
-        enable: size 1; ``> 0.5`` means a vision phase (i_VFB = 1).
+        enable: size 1; ``> 0.5`` means a vision phase (i_VFB = 1), and its rounded value k
+            selects which feature to look for: ``specs[k - 1]`` (1: the first, e.g. the guide
+            mark; 2: the second, e.g. the part's own feature at the pick).
     Output port:
         camera_features: ``[valid, du, dv, dyaw]`` (pixels, pixels, rad; see :class:`Features`).
 
@@ -280,18 +282,25 @@ class CameraFeatureExtractor(LeafSystem):
     frame, so no stale features from an earlier vision phase are ever reported.
     """
 
-    def __init__(self, spec: FeatureSpec, rate_hz: float = 60.0, offset_sec: float = 0.0):
+    def __init__(self, spec, rate_hz: float = 60.0, offset_sec: float = 0.0):
         super().__init__()
-        validate_feature_spec(spec, "<CameraFeatureExtractor>", "spec")
+        specs = [spec] if isinstance(spec, FeatureSpec) else list(spec)
+        if not specs:
+            raise InputError("<CameraFeatureExtractor>", "spec", "needs at least one feature")
+        for i, one in enumerate(specs):
+            validate_feature_spec(one, "<CameraFeatureExtractor>", f"spec[{i}]")
         if not (_finite(rate_hz) and rate_hz > 0.0):
             raise InputError("<CameraFeatureExtractor>", "rate_hz", f"must be > 0; got {rate_hz}")
-        self._spec = copy.deepcopy(spec)
+        self._specs = copy.deepcopy(specs)
+        self._spec = self._specs[0]
         self.rate_hz = float(rate_hz)
         self._image_port = self.DeclareAbstractInputPort(
             "color_image", AbstractValue.Make(ImageRgba8U())
         )
         self._enable_port = self.DeclareVectorInputPort("enable", 1)
         self._state_index = self.DeclareDiscreteState(CAMERA_FEATURES_SIZE)
+        #: The selector the stored features were found with (none are reported under another).
+        self._selector_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / self.rate_hz, offset_sec, self._update)
         self.DeclareVectorOutputPort(
             "camera_features",
@@ -299,28 +308,41 @@ class CameraFeatureExtractor(LeafSystem):
             self._calc_output,
             prerequisites_of_calc={
                 self.discrete_state_ticket(self._state_index),
+                self.discrete_state_ticket(self._selector_index),
                 self.input_port_ticket(self._enable_port.get_index()),
             },
         )
 
     @property
     def spec(self) -> FeatureSpec:
+        """The first feature (selected by ``enable`` = 1)."""
         return self._spec
 
-    def _enabled(self, context) -> bool:
-        return float(self._enable_port.Eval(context)[0]) > 0.5
+    @property
+    def specs(self) -> list[FeatureSpec]:
+        return self._specs
+
+    def _selector(self, context) -> int:
+        """0 when off, else the 1-based index of the feature asked for."""
+        selector = float(self._enable_port.Eval(context)[0])
+        if selector <= 0.5:
+            return 0
+        return min(max(int(round(selector)), 1), len(self._specs))
 
     def _update(self, context, discrete_state):
-        if self._enabled(context):
+        k = self._selector(context)
+        if k:
             image = self._image_port.Eval(context)
-            value = extract_features(image.data, self._spec).as_vector()
+            value = extract_features(image.data, self._specs[k - 1]).as_vector()
         else:
             value = np.zeros(CAMERA_FEATURES_SIZE)
         discrete_state.set_value(int(self._state_index), value)
+        discrete_state.set_value(int(self._selector_index), np.array([float(k)]))
         return EventStatus.Succeeded()
 
     def _calc_output(self, context, output):
-        if self._enabled(context):
+        k = self._selector(context)
+        if k and context.get_discrete_state(self._selector_index).value()[0] == k:
             output.SetFromVector(context.get_discrete_state(self._state_index).value())
         else:
             output.SetFromVector(np.zeros(CAMERA_FEATURES_SIZE))

@@ -1,0 +1,47 @@
+"""Teaching a part's visual feature (kitting/teach.py): rendered with Drake's VTK renderer."""
+
+import dataclasses
+
+import pytest
+
+from drake_kitting.config.part import load_part
+from drake_kitting.errors import InputError
+from drake_kitting.kitting.teach import optical_centre, teach_feature
+from drake_kitting.station.scenario import CameraConfig
+
+CAMERA = CameraConfig()
+
+
+def test_optical_centre_is_measured_half_a_pixel_off_camera_info():
+    """A disc on the optical axis: Drake's VTK draws it at (W/2 - 1, H/2 - 1), not (W-1)/2."""
+    u, v = optical_centre(CAMERA)
+    assert (u, v) == pytest.approx((CAMERA.width / 2 - 1, CAMERA.height / 2 - 1), abs=0.05)
+    odd = dataclasses.replace(CAMERA, width=321, height=241)
+    assert optical_centre(odd) == pytest.approx((159.5, 119.5), abs=0.05)
+
+
+@pytest.mark.parametrize("name", ["brass_block", "resin_case_10cm"])
+def test_symmetric_part_is_taught_at_its_centre(name):
+    taught = teach_feature(load_part(name), CAMERA)
+    x, y, _ = taught.X_PF.translation()
+    assert abs(x) < 5e-5 and abs(y) < 5e-5
+
+
+def test_off_centre_grasp_point_taught_at_the_silhouette():
+    """The 1 cm part: grasp point at x = -7 mm, its 40 x 10 mm silhouette centred at x = 0."""
+    part = load_part("resin_part_1cm")
+    taught = teach_feature(part, CAMERA)
+    x, y, z = taught.X_PF.translation()
+    assert part.grasp_point[0] == pytest.approx(-0.007)
+    # Within 0.5 mm of the footprint's centre (the boss's perspective pulls it towards +x).
+    assert 0.0 <= x < 5e-4 and abs(y) < 5e-5
+    assert z == pytest.approx(part.grasp_point[2])
+    assert taught.yaw_defined  # a 4:1 bar has an axis
+    assert taught.yaw == pytest.approx(0.0, abs=0.01)  # along the grasp frame's x
+
+
+def test_feature_not_seen_is_bad_part_input():
+    part = load_part("brass_block")
+    part.visual_feature.color_rgb = [0.0, 0.0, 255.0]  # nothing blue in the picture
+    with pytest.raises(InputError, match="visual_feature"):
+        teach_feature(part, CAMERA)
