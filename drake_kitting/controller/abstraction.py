@@ -90,12 +90,26 @@ def rotation_vector(R) -> list[float]:
 def _mul(R, v):
     """R v for a 3x3 nested list R and a 3-sequence v (plain floats: cheaper than NumPy)."""
     x, y, z = v
-    return [r[0] * x + r[1] * y + r[2] * z for r in R]
+    r0, r1, r2 = R
+    return [
+        r0[0] * x + r0[1] * y + r0[2] * z,
+        r1[0] * x + r1[1] * y + r1[2] * z,
+        r2[0] * x + r2[1] * y + r2[2] * z,
+    ]
 
 
 def _mul_t(A, B):
     """A Bᵀ for 3x3 nested lists."""
-    return [[a[0] * b[0] + a[1] * b[1] + a[2] * b[2] for b in B] for a in A]
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = A
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = B
+    return [
+        [a00 * b00 + a01 * b01 + a02 * b02, a00 * b10 + a01 * b11 + a02 * b12,
+         a00 * b20 + a01 * b21 + a02 * b22],
+        [a10 * b00 + a11 * b01 + a12 * b02, a10 * b10 + a11 * b11 + a12 * b12,
+         a10 * b20 + a11 * b21 + a12 * b22],
+        [a20 * b00 + a21 * b01 + a22 * b02, a20 * b10 + a21 * b11 + a22 * b12,
+         a20 * b20 + a21 * b21 + a22 * b22],
+    ]  # fmt: skip
 
 
 class AbstractData:
@@ -269,9 +283,10 @@ class Abstraction(LeafSystem):
         M = model.palm_pose_matrix()
         d.X_WP_matrix = M
         d.R_WP = M[0:3, 0:3]
-        R = d.R_WP.tolist()
+        m0, m1, m2, _ = M.tolist()
+        R = [m0[0:3], m1[0:3], m2[0:3]]
         q_f = self._finger_q.Eval(context)
-        d.q_act[:] = q_f
+        d.q_act = q_f  # this tick's own array (Eval returns a copy)
         fk.update(q_f.tolist())
         if p.tool_kind == TOOL_CUP:
             p_PT = fk.cup_lip(p.tool_finger, p.tool_cup)
@@ -283,21 +298,23 @@ class Abstraction(LeafSystem):
             p_PT = (0.0, 0.0, 0.0)
         d.p_PT[:] = p_PT
         rx, ry, rz = _mul(R, p_PT)
-        d.p_WT[:] = (M[0, 3] + rx, M[1, 3] + ry, M[2, 3] + rz)
+        p_WT = (m0[3] + rx, m1[3] + ry, m2[3] + rz)
+        d.p_WT[:] = p_WT
 
         # Pads: readings per cup (cups per finger: large = tip side, small = root side).
         pads = self._pads.Eval(context).tolist()
-        push = pads[0::3]
-        tip_side, root_side = push[0::2], push[1::2]
-        per_finger = [tip_side[i] + root_side[i] for i in range(_NF)]
+        t0, r0, t1, r1, t2, r2 = pads[0::3]  # push-in: (tip side, root side) per finger
+        tip_side, root_side = (t0, t1, t2), (r0, r1, r2)
+        per_finger = [t0 + r0, t1 + r1, t2 + r2]
         # f_hnd, eq. (6): ave over the pads of k_p n_i p_i, n = -x_F (into the pad); plus our
         # tangential extension from the cups' tilts (k_tilt = 0: eq. (6) exactly).
         k = self._k_p_mean
         nx, ny, nz = fk.pad_force_direction(per_finger)
         if self._k_t_mean:
-            tx, ty = pads[1::3], pads[2::3]
-            tx = [tx[2 * i] + tx[2 * i + 1] for i in range(_NF)]
-            ty = [ty[2 * i] + ty[2 * i + 1] for i in range(_NF)]
+            x0, x1, x2, x3, x4, x5 = pads[1::3]
+            y0, y1, y2, y3, y4, y5 = pads[2::3]
+            tx = (x0 + x1, x2 + x3, x4 + x5)  # per finger: the sum of its cups' tilts
+            ty = (y0 + y1, y2 + y3, y4 + y5)
             ax, ay, az = fk.pad_tangential_direction(tx, ty)
             kt = self._k_t_mean
             f_P = (k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az)
@@ -307,11 +324,13 @@ class Abstraction(LeafSystem):
 
         # The record of phase entry: latched in the state, or made now at the entry tick.
         entry = context.get_discrete_state(self._s_entry).get_value()
-        d.entry_new = entry[0] != p.key
+        e = entry.tolist()
+        d.entry_new = e[0] != p.key
         if d.entry_new:
             entry = self._entry_record(context, p, d, f_W)
+            e = entry.tolist()
         if p.f_hnd_tare:
-            t = entry[_I_TARE : _I_TARE + 3].tolist()
+            t = e[_I_TARE : _I_TARE + 3]
             d.f_hnd[0:3] = (f_W[0] - t[0], f_W[1] - t[1], f_W[2] - t[2])
         else:
             d.f_hnd[0:3] = f_W
@@ -319,7 +338,7 @@ class Abstraction(LeafSystem):
             d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
 
         # Δx, eq. (5).
-        self._pose_error(p, d, R, entry)
+        self._pose_error(p, d, R, e, p_WT)
         if p.i_VFB:
             du_valid, du, dv, dyaw = self._camera.Eval(context).tolist()
             valid = du_valid > 0.5
@@ -389,13 +408,13 @@ class Abstraction(LeafSystem):
         d.entry[:] = e  # for the latch
         return e
 
-    def _pose_error(self, p, d, R, entry) -> None:
-        """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record."""
+    def _pose_error(self, p, d, R, e, pw) -> None:
+        """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record.
+
+        ``R``: R_WP (nested lists); ``e``: the record (a list); ``pw``: p_WT."""
         if p.reference == REF_NONE:
             d.pose_error[:] = 0.0
             return
-        e = entry.tolist()
         R_t, p_t = [e[1:4], e[4:7], e[7:10]], e[10:13]
-        pw = d.p_WT.tolist()
         w = rotation_vector(_mul_t(R_t, R))
         d.pose_error[:] = (p_t[0] - pw[0], p_t[1] - pw[1], p_t[2] - pw[2], w[0], w[1], w[2])

@@ -86,10 +86,14 @@ class ArmCommandGenerator(LeafSystem):
             x = p.r_d_list.copy()
         if p.use_fh:
             f = f_hnd.tolist()
+            for i, j, k in p.K_fh_terms:  # rows with one nonzero gain (diagonal K_fh)
+                x[i] += k * f[j]
             for i, terms in p.K_fh_rows:
                 x[i] += sum([k * f[j] for j, k in terms])
         if p.use_xa:
             dx = delta_x.tolist()
+            for i, j, k in p.K_xa_terms:
+                x[i] += k * dx[j]
             for i, terms in p.K_xa_rows:
                 x[i] += sum([k * dx[j] for j, k in terms])
         if p.use_hv:
@@ -121,7 +125,12 @@ class ArmCommandGenerator(LeafSystem):
 def _mul(R, v) -> list:
     """R v for a 3x3 nested list R and a 3-sequence v."""
     x, y, z = v
-    return [r[0] * x + r[1] * y + r[2] * z for r in R]
+    r0, r1, r2 = R
+    return [
+        r0[0] * x + r0[1] * y + r0[2] * z,
+        r1[0] * x + r1[1] * y + r1[2] * z,
+        r2[0] * x + r2[1] * y + r2[2] * z,
+    ]
 
 
 def _limit(x: list, v_max: float, w_max: float) -> None:

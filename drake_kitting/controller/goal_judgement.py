@@ -146,7 +146,7 @@ class GoalJudgement(LeafSystem):
             arm_rest = arm_since >= 0.0 and t - arm_since + _EPS_T >= p.settle_time
             hand_rest = hand_since >= 0.0 and t - hand_since + _EPS_T >= p.settle_time
             sealed = d.sealed.tolist() if p.use_vacuum else None
-            if sealed is not None and not all(sealed[i] > 0.5 for i in p.hold_vacuum_index):
+            if sealed is not None and not _all_sealed(sealed, p.hold_vacuum_index):
                 outcome = (FAILED, REASON_VACUUM_LOST)
             else:
                 if p.finish == FINISH_BOTH:
@@ -158,7 +158,7 @@ class GoalJudgement(LeafSystem):
                 else:
                     finished = arm_rest or hand_rest
                 if finished and sealed is not None:
-                    finished = all(sealed[i] > 0.5 for i in p.require_vacuum_index)
+                    finished = _all_sealed(sealed, p.require_vacuum_index)
                 if finished:
                     advance = True
                 elif t - start + _EPS_T >= p.timeout:
@@ -181,6 +181,14 @@ class GoalJudgement(LeafSystem):
             new[_END] = t
         state.get_mutable_discrete_state().set_value(self._s, new)
         return EventStatus.Succeeded()
+
+
+def _all_sealed(sealed: list, cups) -> bool:
+    """Whether every cup in ``cups`` (indices) reads sealed."""
+    for i in cups:
+        if not sealed[i] > 0.5:
+            return False
+    return True
 
 
 def describe_status(status) -> str:

@@ -44,15 +44,15 @@ class FingerKinematics:
         self.phi = [0.0] * _N
 
     def update(self, q) -> None:
-        q = q.tolist() if isinstance(q, np.ndarray) else q
-        for i in range(_N):
-            phi = self._phi0[i] + self._sign[i] * q[2 * i]
-            f = q[2 * i + 1]
-            self.phi[i] = phi
-            self.c[i] = math.cos(phi)
-            self.s[i] = math.sin(phi)
-            self.cf[i] = math.cos(f)
-            self.sf[i] = math.sin(f)
+        s0, f0, s1, f1, s2, f2 = q.tolist() if isinstance(q, np.ndarray) else q
+        (p0, p1, p2), (g0, g1, g2) = self._phi0, self._sign
+        cos, sin = math.cos, math.sin
+        phi = [p0 + g0 * s0, p1 + g1 * s1, p2 + g2 * s2]
+        self.phi = phi
+        self.c = [cos(phi[0]), cos(phi[1]), cos(phi[2])]
+        self.s = [sin(phi[0]), sin(phi[1]), sin(phi[2])]
+        self.cf = [cos(f0), cos(f1), cos(f2)]
+        self.sf = [sin(f0), sin(f1), sin(f2)]
 
     def x_f(self, i: int) -> tuple[float, float, float]:
         """Finger i's inner-face normal x_F in P."""

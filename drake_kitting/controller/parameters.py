@@ -102,14 +102,17 @@ def _index(cups: list[str]) -> tuple[int, ...]:
     return tuple(int(i) for i in np.flatnonzero(_mask(cups)))
 
 
-def _rows(K: np.ndarray) -> tuple:
-    """K's nonzero entries by row: ((i, ((j, K_ij), ...)), ...), rows without any left out."""
-    rows = []
+def _rows(K: np.ndarray) -> tuple[tuple, tuple]:
+    """K's nonzero entries: (rows with one, as (i, j, K_ij); the others, as (i, ((j, K_ij),
+    ...))), rows of zeros left out."""
+    single, rows = [], []
     for i in range(K.shape[0]):
         terms = tuple((j, float(K[i, j])) for j in range(K.shape[1]) if K[i, j] != 0.0)
-        if terms:
+        if len(terms) == 1:
+            single.append((i, *terms[0]))
+        elif terms:
             rows.append((i, terms))
-    return tuple(rows)
+    return tuple(single), tuple(rows)
 
 
 def _pose6(values) -> RigidTransform:
@@ -180,9 +183,12 @@ class PhaseParameters:
     k_ff_list: list = field(default_factory=lambda: [0.0] * 6)
     f_fng_ref_list: list = field(default_factory=lambda: [0.0] * 3)
     r_d_list: list = field(default_factory=lambda: [0.0] * 6)
-    #: The nonzero entries of K_fh / K_xa by row: ((i, ((j, K_ij), ...)), ...) (eq. (1)'s
-    #: products on plain floats, zero gains skipped).
+    #: The nonzero entries of K_fh / K_xa (eq. (1)'s products on plain floats, zero gains
+    #: skipped): rows with one nonzero entry as ((i, j, K_ij), ...) (``*_terms``), the other
+    #: rows as ((i, ((j, K_ij), ...)), ...) (``*_rows``).
+    K_fh_terms: tuple = ()
     K_fh_rows: tuple = ()
+    K_xa_terms: tuple = ()
     K_xa_rows: tuple = ()
     #: Cup indices of require_vacuum / hold_vacuum.
     require_vacuum_index: tuple = ()
@@ -258,8 +264,10 @@ class PhaseParameters:
             k_ff_list=k_ff.tolist(),
             f_fng_ref_list=[float(v) for v in phase.f_fng_ref],
             r_d_list=[float(v) for v in phase.r_d],
-            K_fh_rows=_rows(K_fh),
-            K_xa_rows=_rows(K_xa),
+            K_fh_terms=_rows(K_fh)[0],
+            K_fh_rows=_rows(K_fh)[1],
+            K_xa_terms=_rows(K_xa)[0],
+            K_xa_rows=_rows(K_xa)[1],
             require_vacuum_index=_index(phase.require_vacuum),
             hold_vacuum_index=_index(phase.hold_vacuum),
         )
@@ -293,7 +301,9 @@ class PhaseParameters:
             k_fd_list=[0.0] * 6,
             k_ff_list=[0.0] * 6,
             r_d_list=[0.0] * 6,
+            K_fh_terms=(),
             K_fh_rows=(),
+            K_xa_terms=(),
             K_xa_rows=(),
         )
 

@@ -10,6 +10,8 @@
 Twists are ``[v; ω]`` (linear first), world frame, as everywhere in the abstract layer.
 """
 
+from operator import mul
+
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -81,7 +83,7 @@ class TwistToJointRates(LeafSystem):
         """The conversion itself: DLS, then uniform scaling into the joint speed limits."""
         qdot = dls_joint_rates(J, x_cmd, self._damping, self._w0)
         inv = self._inv_v_max_list
-        ratio = max(abs(v) * inv[j] for j, v in enumerate(qdot.tolist()))
+        ratio = max(map(mul, map(abs, qdot.tolist()), inv))
         if ratio > 1.0:
             qdot /= ratio
         return qdot
