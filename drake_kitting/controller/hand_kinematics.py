@@ -88,14 +88,19 @@ class FingerKinematics:
                 z += w * tz
         return (x, y, z)
 
+    # The per-tick sums below are unrolled over the three fingers (same operations, same order
+    # as a loop over i, without the loop's overhead).
+
     def pad_force_direction(self, push_per_finger) -> tuple[float, float, float]:
         """Σ_i p_i · (−x_F_i): the summed push-ins along the pads' inward normals, in P."""
-        x = y = z = 0.0
-        for i in range(_N):
-            w = push_per_finger[i]
-            x -= w * self.c[i] * self.cf[i]
-            y -= w * self.s[i] * self.cf[i]
-            z += w * self.sf[i]
+        w0, w1, w2 = push_per_finger
+        c0, c1, c2 = self.c
+        s0, s1, s2 = self.s
+        k0, k1, k2 = self.cf
+        n0, n1, n2 = self.sf
+        x = 0.0 - w0 * c0 * k0 - w1 * c1 * k1 - w2 * c2 * k2
+        y = 0.0 - w0 * s0 * k0 - w1 * s1 * k1 - w2 * s2 * k2
+        z = 0.0 + w0 * n0 + w1 * n1 + w2 * n2
         return (x, y, z)
 
     def pad_tangential_direction(self, tilt_x_per_finger, tilt_y_per_finger):
@@ -104,13 +109,15 @@ class FingerKinematics:
         A force F at a distance ℓ beyond the lip (along z_C, e.g. a held part touching a guide)
         tilts the lip-centred cup by (tilt_x, tilt_y) = (ℓ/k)(−F·y_C, F·x_C); with x_C = z_F and
         y_C = −y_F, F ∝ tilt_y z_F + tilt_x y_F."""
-        x = y = z = 0.0
-        for i in range(_N):
-            a, b = tilt_y_per_finger[i], tilt_x_per_finger[i]
-            c, s, sf = self.c[i], self.s[i], self.sf[i]
-            x += a * c * sf - b * s
-            y += a * s * sf + b * c
-            z += a * self.cf[i]
+        b0, b1, b2 = tilt_x_per_finger
+        a0, a1, a2 = tilt_y_per_finger
+        c0, c1, c2 = self.c
+        s0, s1, s2 = self.s
+        k0, k1, k2 = self.cf
+        n0, n1, n2 = self.sf
+        x = 0.0 + (a0 * c0 * n0 - b0 * s0) + (a1 * c1 * n1 - b1 * s1) + (a2 * c2 * n2 - b2 * s2)
+        y = 0.0 + (a0 * s0 * n0 + b0 * c0) + (a1 * s1 * n1 + b1 * c1) + (a2 * s2 * n2 + b2 * c2)
+        z = 0.0 + a0 * k0 + a1 * k1 + a2 * k2
         return (x, y, z)
 
     def h_dot_tip_error(self, q_target) -> list[float]:
@@ -118,24 +125,42 @@ class FingerKinematics:
 
         In closed form, L (sin f'_i cos(φ'_i − φ_i) − sin f_i) with φ', f' from q_target."""
         q = q_target.tolist() if isinstance(q_target, np.ndarray) else q_target
-        out = [0.0] * _N
-        for i in range(_N):
-            phi_t = self._phi0[i] + self._sign[i] * q[2 * i]
-            out[i] = self.L * (math.sin(q[2 * i + 1]) * math.cos(phi_t - self.phi[i]) - self.sf[i])
-        return out
+        s0, f0, s1, f1, s2, f2 = q
+        (p0, p1, p2), (g0, g1, g2) = self._phi0, self._sign
+        h0, h1, h2 = self.phi
+        n0, n1, n2 = self.sf
+        L, sin, cos = self.L, math.sin, math.cos
+        return [
+            L * (sin(f0) * cos((p0 + g0 * s0) - h0) - n0),
+            L * (sin(f1) * cos((p1 + g1 * s1) - h1) - n1),
+            L * (sin(f2) * cos((p2 + g2 * s2) - h2) - n2),
+        ]
 
     def mean_fingertip_velocity(self, qdot) -> tuple[float, float, float]:
         """ave_i(J(q_i) q̇_i) of eq. (1)-(2), in P."""
         qd = qdot.tolist() if isinstance(qdot, np.ndarray) else qdot
         L = self.L
-        x = y = z = 0.0
-        for i in range(_N):
-            ds = self._sign[i] * L * self.sf[i] * qd[2 * i]
-            df = L * qd[2 * i + 1]
-            c, s = self.c[i], self.s[i]
-            x += df * c * self.cf[i] - ds * s
-            y += df * s * self.cf[i] + ds * c
-            z -= df * self.sf[i]
+        v0, u0, v1, u1, v2, u2 = qd  # per finger: spread rate, flex rate
+        g0, g1, g2 = self._sign
+        c0, c1, c2 = self.c
+        s0, s1, s2 = self.s
+        k0, k1, k2 = self.cf
+        n0, n1, n2 = self.sf
+        ds0, ds1, ds2 = g0 * L * n0 * v0, g1 * L * n1 * v1, g2 * L * n2 * v2
+        df0, df1, df2 = L * u0, L * u1, L * u2
+        x = (
+            0.0
+            + (df0 * c0 * k0 - ds0 * s0)
+            + (df1 * c1 * k1 - ds1 * s1)
+            + (df2 * c2 * k2 - ds2 * s2)
+        )
+        y = (
+            0.0
+            + (df0 * s0 * k0 + ds0 * c0)
+            + (df1 * s1 * k1 + ds1 * c1)
+            + (df2 * s2 * k2 + ds2 * c2)
+        )
+        z = 0.0 - df0 * n0 - df1 * n1 - df2 * n2
         return (x / _N, y / _N, z / _N)
 
     def jacobian(self, i: int) -> np.ndarray:
