@@ -103,7 +103,11 @@ def _scenario_arg(value, option: str = "--scenario"):
         return None
     if not Path(value).is_file():
         raise InputError(CMDLINE, option, f"no such scenario file {value!r}")
-    return load_scenario(value)
+    scenario = load_scenario(value)
+    # Not (yet) checked by the scenario schema; numpy's SeedSequence rejects it mid-build.
+    if not 0 <= scenario.seed <= SEED_MAX:
+        raise InputError(value, "seed", f"must be within 0..{SEED_MAX}, got {scenario.seed}")
+    return scenario
 
 
 def _task_arg(value, option: str = "--task"):

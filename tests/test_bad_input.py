@@ -227,6 +227,7 @@ def test_missing_task_file(capsys, no_simulation, tmp_path):
         ({"camera__fov_y_deg": 0.0}, "camera.fov_y_deg", "must be > 0"),
         ({"arm__zz": 1}, "arm.zz", "unknown key"),
         ({"parts": [{"part": "no_such_part"}]}, "parts[0].part", "unknown part"),
+        ({"seed": -1}, "seed", "must be within"),
     ],
 )
 def test_scenario_with_a_bad_field(capsys, no_simulation, tmp_path, changes, field, words):

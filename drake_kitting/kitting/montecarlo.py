@@ -1,4 +1,4 @@
-"""Monte Carlo over given-pose errors and sensor calibration (issue 5, first part: a local pool).
+"""Monte Carlo over given-pose errors and sensor calibration (issue 5): local or on Dask.
 
 Each trial draws, from its own seed (``numpy.random.SeedSequence([seed, k])``):
 
@@ -83,7 +83,7 @@ def _run_one(job) -> TrialRecord:
 def check_scheduler_address(address: str, option: str = "--scheduler") -> str:
     """``address`` if it is a well-formed ``[tcp://|tls://]host:port``, else an InputError.
 
-    Only the form is checked (no connection); :func:`run_montecarlo` connects.
+    Only the form is checked (no connection); :func:`connect_scheduler` connects.
     """
     m = _ADDRESS_RE.match(address.strip()) if isinstance(address, str) else None
     if m is None or not 1 <= int(m.group(3)) <= 65535:
@@ -168,9 +168,9 @@ def run_montecarlo(
 
     ``workers`` > 1 runs them in a local process pool; ``scheduler`` (a Dask scheduler address,
     e.g. ``tcp://10.0.0.5:8786``, or a ``distributed.Client``, which is left open) on that Dask
-    cluster instead. ``progress``: anything with
-    ``update(n)`` (a ``tqdm`` bar), told of each finished trial. ``scenario``: the world of every
-    trial (default ``scenarios/default.yaml``); its pad-sensor scales are replaced by the draws.
+    cluster instead. ``progress``: anything with ``update(n)`` (a ``tqdm`` bar), told of each
+    finished trial. ``scenario``: the world of every trial (default ``scenarios/default.yaml``);
+    its pad-sensor scales are replaced by the draws.
     """
     jobs = [(p, seed, k, scenario) for p in parts for k in range(trials)]
     if scheduler is not None:
