@@ -27,6 +27,8 @@ Choices where the paper is silent (documented, tested):
   ``qdot_cmd`` = (q_cmd[k] − q_cmd[k−1]) / dt.
 """
 
+from operator import mul, sub
+
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -66,6 +68,7 @@ class HandCommandGenerator(LeafSystem):
         )
         self._lower_list = self._lower.tolist()
         self._upper_list = self._upper.tolist()
+        self._rates = (self._rate,) * _NJ
         q0 = np.zeros(_NJ) if initial_q is None else np.asarray(initial_q, dtype=float)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
@@ -99,7 +102,7 @@ class HandCommandGenerator(LeafSystem):
             # On q_d, nothing to integrate (the common case): q_cmd stays as it is.
             discrete_state.get_mutable_value(self._s_qdot)[:] = 0.0
             return
-        if goal is not base:  # the ramp of q_d: at most qdot_max per joint
+        if goal is not base and goal != base:  # the ramp of q_d: at most qdot_max per joint
             step = p.qdot_max * self._dt
             for j in range(_NJ):
                 dq = goal[j] - base[j]
@@ -114,17 +117,9 @@ class HandCommandGenerator(LeafSystem):
             target = self.integrate(p, x, d.delta_f_fng.tolist(), d.f_fng.tolist())
         else:
             target = base
-        lo, hi, rate = self._lower_list, self._upper_list, self._rate
-        q_new = [0.0] * _NJ
-        qdot = [0.0] * _NJ
-        for j in range(_NJ):
-            t = target[j]
-            if t < lo[j]:
-                t = lo[j]
-            elif t > hi[j]:
-                t = hi[j]
-            q_new[j] = t
-            qdot[j] = (t - q_prev[j]) * rate
+        # Clamp into the joint limits (max then min: lo < hi); the rate from the last command.
+        q_new = list(map(min, map(max, target, self._lower_list), self._upper_list))
+        qdot = list(map(mul, map(sub, q_new, q_prev), self._rates))
         x_arr[:] = x
         q_arr[:] = q_new
         discrete_state.get_mutable_value(self._s_qdot)[:] = qdot
