@@ -99,3 +99,26 @@ def test_point_jacobian_matches_finite_differences(model):
         w = aa.angle() * aa.axis() / h
         assert np.allclose(J[0:3, k], v, atol=1e-5), k  # rows [v; ω]: linear first
         assert np.allclose(J[3:6, k], w, atol=1e-5), k
+
+
+def test_the_arm_only_twin_matches_the_full_plant(model):
+    """The per-tick FK and Jacobian (on the arm-only twin) equal the full arm + hand plant's."""
+    assert model._uses_twin
+    plant, context = model.plant, model.plant.CreateDefaultContext()
+    palm, world = plant.GetFrameByName("palm", model.hand), plant.world_frame()
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q = rng.uniform(model.position_lower, model.position_upper)
+        p_PT = rng.uniform(-0.1, 0.1, 3)
+        plant.SetPositions(context, model.arm, q)
+        X = plant.CalcRelativeTransform(context, world, palm).GetAsMatrix4()
+        J = plant.CalcJacobianSpatialVelocity(context, model._kV, palm, p_PT, world, world)[
+            :, model._cols
+        ]
+        model.set_arm_positions(q)
+        assert np.allclose(model.palm_pose_matrix(), X, rtol=0.0, atol=1e-12)
+        J_model = model.point_jacobian(p_PT)
+        assert np.allclose(J_model[0:3], J[3:6], rtol=0.0, atol=1e-12)
+        assert np.allclose(J_model[3:6], J[0:3], rtol=0.0, atol=1e-12)
+        # The model's own plant context follows the arm positions set.
+        assert np.allclose(plant.GetPositions(model.context, model.arm), q)

@@ -43,6 +43,8 @@ def make_controller_plant() -> MultibodyPlant:
 def _make_arm_plant(plant: MultibodyPlant, arm, palm):
     """The arm-only kinematic twin of ``plant`` (see the module docstring), or None."""
     context = plant.CreateDefaultContext()
+    if not (plant.HasFrameNamed("base_link", arm) and plant.HasFrameNamed("tool0", arm)):
+        return None
     base = plant.GetFrameByName("base_link", arm)
     tool0 = plant.GetFrameByName("tool0", arm)
     X_WB = plant.CalcRelativeTransform(context, plant.world_frame(), base)
@@ -88,7 +90,6 @@ class RobotModel:
         # The per-tick kinematics: the arm-only twin if it agrees with the plant, else the plant.
         self._kin_plant, self._kin_context = plant, self._context
         self._kin_palm, self._kin_world = self._palm, self._world
-        self._kin_set = self._set_full
         self._kin_cols = self._cols
         self._uses_twin = False
         twin = _make_arm_plant(plant, self.arm, self._palm)
@@ -101,17 +102,12 @@ class RobotModel:
                 self._kin_plant, self._kin_palm = twin_plant, twin_palm
                 self._kin_context = twin_plant.CreateDefaultContext()
                 self._kin_world = twin_plant.world_frame()
-                self._kin_set = self._set_twin
                 self._kin_cols = slice(0, 6)
                 self._uses_twin = self._twin_agrees()
                 if not self._uses_twin:
                     self._kin_plant, self._kin_context = plant, self._context
                     self._kin_palm, self._kin_world = self._palm, self._world
-                    self._kin_set = self._set_full
                     self._kin_cols = self._cols
-
-    def _set_full(self, q) -> None:
-        self.plant.SetPositions(self._context, self.arm, q)
 
     def _set_twin(self, q) -> None:
         self._kin_plant.SetPositions(self._kin_context, q)
@@ -153,8 +149,11 @@ class RobotModel:
         return self._context
 
     def set_arm_positions(self, q) -> None:
-        self._kin_set(q)
-        self._synced = not self._uses_twin
+        if self._uses_twin:
+            self._kin_plant.SetPositions(self._kin_context, q)
+            self._synced = False
+        else:
+            self.plant.SetPositions(self._context, self.arm, q)
 
     def palm_pose(self) -> RigidTransform:
         """X_WP at the arm positions last set."""

@@ -90,9 +90,7 @@ class TwistToJointRates(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         J = self._data.EvalAbstract(context).get_value().jacobian
-        discrete_state.get_mutable_value(self._s)[:] = self.joint_rates(
-            J, self._x_cmd.Eval(context)
-        )
+        discrete_state.set_value(self._s, self.joint_rates(J, self._x_cmd.Eval(context)))
 
 
 class FingerTargets(Saturation):
