@@ -39,7 +39,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import (
+    CollisionFilterDeclaration,
+    GeometrySet,
+    Meshcat,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Role,
+)
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
@@ -121,6 +128,35 @@ def _add_parts(plant: MultibodyPlant, parser: Parser, scenario: Scenario):
     return specs, bodies
 
 
+def _filter_unreachable_pairs(plant, scene_graph, arm, hand, scene, part_bodies) -> None:
+    """Exclude collision pairs that cannot touch, so that neither the broadphase's candidates
+    nor the narrowphase see them (Drake filters them before any geometry query).
+
+    * hand ↔ arm: over the finger joints' whole range (spread and flex at every pair of limits)
+      no hand geometry comes closer than 6 mm to an arm link (the palm is welded to the flange,
+      which Drake already filters); yet the stowed fingers' bounding boxes overlap the wrist's,
+      8–18 candidate pairs every step.
+    * arm ↔ scene (conveyor, fixture, table) and arm ↔ parts: the arm's links stay ≥ 0.1 m
+      above the hand's work (the hand and the part it holds hang below the flange), so only the
+      hand and the parts can touch the scene and each other.
+    """
+
+    def geometries(instances=(), bodies=()):
+        ids = []
+        for instance in instances:
+            for index in plant.GetBodyIndices(instance):
+                ids += plant.GetCollisionGeometriesForBody(plant.get_body(index))
+        for body in bodies:
+            ids += plant.GetCollisionGeometriesForBody(body)
+        return GeometrySet(ids)
+
+    arm_set = geometries([arm])
+    others = geometries([hand, *scene], part_bodies)
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(arm_set, others)
+    )
+
+
 def make_station(
     scenario: Scenario,
     meshcat: Meshcat | None = None,
@@ -168,6 +204,7 @@ def make_station(
     plant.set_gravity_enabled(arm, False)
     plant.set_gravity_enabled(hand, False)
     plant.Finalize()
+    _filter_unreachable_pairs(plant, scene_graph, arm, hand, [conveyor, fixture, table], bodies)
 
     X_WS = pose6(scenario.pick_surface_pose)
     for placement, body in zip(scenario.parts, bodies, strict=True):

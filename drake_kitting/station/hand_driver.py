@@ -8,7 +8,7 @@ what makes the pads compliant (stiffness and damping are their PD gains, see ``h
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.station import hand_geometry as hg
 
@@ -37,38 +37,37 @@ class HandDriver(LeafSystem):
     ):
         super().__init__()
         self._slots = np.asarray(finger_slots, dtype=int)
-        self._na = num_actuators
         self._lower = np.asarray(lower, dtype=float)
         self._upper = np.asarray(upper, dtype=float)
         self._step = velocity_limit * time_step
         self._command = self.DeclareVectorInputPort("finger_position_command", 2 * hg.NUM_FINGERS)
-        # State: the current finger set-points and their rates.
-        self._state = self.DeclareDiscreteState(
-            np.concatenate([np.asarray(initial, dtype=float), np.zeros(2 * hg.NUM_FINGERS)])
-        )
+        # State: the desired state of every hand actuator [q_d; v_d] (2 · num_actuators), i.e.
+        # the finger set-points and their rates at the finger slots and zeros for the pads. It is
+        # the output as it stands, so the plant reads it with no Python call.
+        self._na = num_actuators
+        self._q_slots = self._slots
+        self._v_slots = self._slots + num_actuators
+        self._state = self.DeclareDiscreteState(self._desired(initial, np.zeros(len(initial))))
         self._dt = time_step
         self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self.DeclareVectorOutputPort(
-            "desired_state", 2 * num_actuators, self._calc, {self.xd_ticket()}
-        )
+        self.DeclareStateOutputPort("desired_state", self._state)
+
+    def _desired(self, q, v) -> np.ndarray:
+        xd = np.zeros(2 * self._na)
+        xd[self._q_slots] = np.asarray(q, dtype=float)
+        xd[self._v_slots] = v
+        return xd
 
     def _update(self, context, discrete_state):
-        n = 2 * hg.NUM_FINGERS
-        q = context.get_discrete_state_vector().value()[:n]
+        x = context.get_discrete_state_vector().value()
+        q = x[self._q_slots]
         target = _clip(self._command.Eval(context), self._lower, self._upper)
         q_new = q + _clip(target - q, -self._step, self._step)
-        discrete_state.get_mutable_vector().SetFromVector(
-            np.concatenate([q_new, (q_new - q) / self._dt])
-        )
-
-    def _calc(self, context, output: BasicVector):
-        n = 2 * hg.NUM_FINGERS
-        x = context.get_discrete_state_vector().value()
-        xd = np.zeros(2 * self._na)
-        xd[self._slots] = x[:n]
-        xd[self._na + self._slots] = x[n:]
-        output.SetFromVector(xd)
+        xd = x.copy()
+        xd[self._q_slots] = q_new
+        xd[self._v_slots] = (q_new - q) / self._dt
+        discrete_state.get_mutable_vector().SetFromVector(xd)
 
     def set_position(self, context, q) -> None:
         """Reset the finger set-points to rest at ``q``."""
-        context.SetDiscreteState(np.concatenate([np.asarray(q, dtype=float), np.zeros(6)]))
+        context.SetDiscreteState(self._desired(q, np.zeros(2 * hg.NUM_FINGERS)))

@@ -13,7 +13,7 @@ deterministic for a given seed and no random generator runs on the per-step path
 from __future__ import annotations
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.station import hand_geometry as hg
 from drake_kitting.station.indexing import instance_position_indices
@@ -53,14 +53,17 @@ class PadSensors(LeafSystem):
         nq = plant.num_positions(hand)
         nv = plant.num_velocities(hand)
         self._state_in = self.DeclareVectorInputPort("hand_state", nq + nv)
-        # State: a FIFO of (delay + 1) raw samples, then the sample counter.
+        # State: a FIFO of (delay + 1) raw samples, then the sample counter; and, as a second
+        # group, the readings as they stand (the quantised oldest sample), which the output
+        # port shows with no Python call.
         self._buf = self.DeclareDiscreteState((self._delay + 1) * n + 1)
+        self._readings = self.DeclareDiscreteState(n)
         self._n = n
         self.DeclarePeriodicDiscreteUpdateEvent(config.period, 0.0, self._update)
-        self.DeclareVectorOutputPort("pad_readings", n, self._calc, {self.xd_ticket()})
+        self.DeclareStateOutputPort("pad_readings", self._readings)
 
     def _update(self, context, discrete_state):
-        x = context.get_discrete_state_vector().value()
+        x = context.get_discrete_state(self._buf).value()
         n = self._n
         raw = self._state_in.Eval(context)[self._index]
         count = int(x[-1])
@@ -69,10 +72,8 @@ class PadSensors(LeafSystem):
         out[: -1 - n] = x[n:-1]
         out[-1 - n : -1] = sample
         out[-1] = count + 1
-        discrete_state.get_mutable_vector().SetFromVector(out)
+        discrete_state.get_mutable_vector(self._buf).SetFromVector(out)
+        discrete_state.get_mutable_vector(self._readings).SetFromVector(self._quantise(out[:n]))
 
-    def _calc(self, context, output: BasicVector):
-        oldest = context.get_discrete_state_vector().value()[: self._n]
-        output.SetFromVector(
-            np.where(self._quantised, np.round(oldest / self._divisor) * self._quantum, oldest)
-        )
+    def _quantise(self, oldest):
+        return np.where(self._quantised, np.round(oldest / self._divisor) * self._quantum, oldest)

@@ -45,6 +45,9 @@ from drake_kitting.station.scenario import SuctionConfig
 RIM_POINTS = 6
 #: Pressures below this [kPa] count as vented (the cup is skipped).
 _P_EPS = 1e-3
+#: Seal factors and object indices of an idle hand (every cup released).
+_IDLE = np.concatenate([np.zeros(6), -np.ones(6)])
+_ZERO3 = np.zeros(3)
 
 
 class SuctionCups(LeafSystem):
@@ -92,6 +95,16 @@ class SuctionCups(LeafSystem):
             "body_poses", plant.get_body_poses_output_port().Allocate()
         )
         self._query = self.DeclareAbstractInputPort("query_object", Value[QueryObject]())
+        # Poses are read from the query object by frame id (the plant's body frames in
+        # SceneGraph): one pose costs ~1 µs, where the ``body_poses`` list converts every body
+        # of the plant to Python (~15 µs) each time it is read. ``body_poses`` stays connected
+        # (and declared) for compatibility; it is not read on the per-step path.
+        self._cup_frame = [
+            plant.GetBodyFrameIdOrThrow(BodyIndex(int(b))) for b in self._cup_body_index
+        ]
+        self._frame_of_body = {
+            int(b.index()): plant.GetBodyFrameIdOrThrow(b.index()) for b in self._part_bodies
+        }
         # State per cup: [pressure kPa, seal factor, object body index (-1: none), p_ON (3)],
         # where p_ON is the object's point nearest the lip, in the object's body frame.
         n = hg.NUM_CUPS
@@ -105,7 +118,7 @@ class SuctionCups(LeafSystem):
             self._calc_forces,
             prerequisites_of_calc={
                 self.xd_ticket(),
-                self.input_port_ticket(self._poses.get_index()),
+                self.input_port_ticket(self._query.get_index()),
             },
         )
         self.DeclareVectorOutputPort("suction_pressure", n, self._calc_pressure, {self.xd_ticket()})
@@ -117,21 +130,19 @@ class SuctionCups(LeafSystem):
         )
 
     # --- geometry --------------------------------------------------------------------------
-    def _contact(self, context, k, X_WB_cup):
+    def _contact(self, query, k, X_WB_cup):
         """For cup k: (rim gap g, object body index, lip point in W, object witness in W)."""
         X_WL = X_WB_cup @ self._X_BL[k]
-        query = self._query.Eval(context)
         band = self._config.capture_gap
         p_WLo = X_WL.translation()
-        centre = [
-            d
-            for d in query.ComputeSignedDistanceToPoint(p_WLo, band + self._radius[k])
-            if d.id_G in self._geometry_to_body
-        ]
-        if not centre:
+        to_body = self._geometry_to_body
+        nearest = None
+        for d in query.ComputeSignedDistanceToPoint(p_WLo, band + self._radius[k]):
+            if d.id_G in to_body and (nearest is None or d.distance < nearest.distance):
+                nearest = d
+        if nearest is None:
             return math.inf, None, p_WLo, None
-        nearest = min(centre, key=lambda d: d.distance)
-        body = self._geometry_to_body[nearest.id_G]
+        body = to_body[nearest.id_G]
         geometries = self._body_geometries[body]
         rim_W = X_WL.multiply(self._rim_L[k]).T.copy()  # one point per row
         gap = -math.inf
@@ -140,9 +151,10 @@ class SuctionCups(LeafSystem):
             for d in query.ComputeSignedDistanceToPoint(p_WR, band):
                 if d.id_G in geometries and d.distance < d_min:
                     d_min = d.distance
-            gap = max(gap, d_min)
-            if gap == math.inf:
-                break
+            if d_min > gap:
+                gap = d_min
+                if gap == math.inf:
+                    break
         return gap, body, p_WLo, p_WLo - nearest.distance * nearest.grad_W
 
     def _seal_factor(self, gap: float) -> float:
@@ -152,25 +164,31 @@ class SuctionCups(LeafSystem):
     # --- dynamics --------------------------------------------------------------------------
     def _update(self, context, discrete_state):
         c, n = self._config, hg.NUM_CUPS
-        x = context.get_discrete_state_vector().value().copy()
-        pressure, seal, body, p_ON = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        xd = context.get_discrete_state_vector().value()
         command = self._command.Eval(context)
-        poses = None
+        # Idle hand (every valve shut, every cup vented and released): the state would be
+        # rewritten with the values it has, and Drake pre-fills ``discrete_state`` with them.
+        if not any(command > 0.5) and not any(xd[:n] != 0.0) and not any(xd[n : 3 * n] != _IDLE):
+            return
+        x = xd.copy()
+        pressure, seal, body, p_ON = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
+        query = None
         a_build, a_vent = self._a_build, self._a_vent
         for k in range(n):
             on = command[k] > 0.5
             if not on and pressure[k] < _P_EPS:
                 pressure[k], seal[k], body[k] = 0.0, 0.0, -1.0
                 continue
-            if poses is None:
-                poses = self._poses.Eval(context)
-            gap, b, _, p_WN = self._contact(context, k, poses[self._cup_body_index[k]])
+            if query is None:
+                query = self._query.Eval(context)
+            gap, b, _, p_WN = self._contact(query, k, query.GetPoseInWorld(self._cup_frame[k]))
             seal[k] = self._seal_factor(gap)
             if b is None or seal[k] <= 0.0:
                 body[k] = -1.0
             else:
-                body[k] = float(int(b))
-                p_ON[3 * k : 3 * k + 3] = poses[int(b)].inverse().multiply(p_WN)
+                body[k] = float(b)
+                X_WO = query.GetPoseInWorld(self._frame_of_body[b])
+                p_ON[3 * k : 3 * k + 3] = X_WO.inverse().multiply(p_WN)
             target = c.vacuum_kpa * seal[k] if on else 0.0
             alpha = a_build if target > pressure[k] else a_vent
             pressure[k] += alpha * (target - pressure[k])
@@ -183,24 +201,24 @@ class SuctionCups(LeafSystem):
         forces = []
         active = [k for k in range(n) if x[k] > _P_EPS and x[2 * n + k] >= 0.0]
         if active:
-            poses = self._poses.Eval(context)
+            query = self._query.Eval(context)
             for k in active:
                 magnitude = x[k] * 1e3 * self._area[k]
-                X_WB = poses[self._cup_body_index[k]]
+                X_WB = query.GetPoseInWorld(self._cup_frame[k])
                 X_WL = X_WB @ self._X_BL[k]
                 z_W = X_WL.rotation().col(2)
                 b = int(x[2 * n + k])
-                X_WO = poses[b]
+                X_WO = query.GetPoseInWorld(self._frame_of_body[b])
                 p_WN = X_WO.multiply(x[3 * n + 3 * k : 3 * n + 3 * k + 3])
                 forces.append(
                     _applied(
                         self._cup_body_index[k],
                         X_WB,
                         X_WL.translation(),
-                        SpatialForce(np.zeros(3), magnitude * z_W),
+                        SpatialForce(_ZERO3, magnitude * z_W),
                     )
                 )
-                forces.append(_applied(b, X_WO, p_WN, SpatialForce(np.zeros(3), -magnitude * z_W)))
+                forces.append(_applied(b, X_WO, p_WN, SpatialForce(_ZERO3, -magnitude * z_W)))
         output.set_value(forces)
 
     def _calc_pressure(self, context, output: BasicVector):
