@@ -208,7 +208,8 @@ class Abstraction(LeafSystem):
         self._grasp = self.DeclareAbstractInputPort("grasp_point", Value(RigidTransform()))
         self._mark = self.DeclareAbstractInputPort("mark_pose", Value(RigidTransform()))
 
-        self._s_entry = self.DeclareDiscreteState(np.zeros(ENTRY_SIZE))
+        # (State group indices are kept as ints: pybind converts them faster than the index type.)
+        self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
         # The bus: computed once per tick (a cached output), the named outputs read from it.
         self._data = self.DeclareAbstractOutputPort(
             "abstract_data",

@@ -81,8 +81,9 @@ class GoalJudgement(LeafSystem):
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
         # A numeric record: copied by Drake in C++ at each update (an abstract Python value
         # would be deep-copied).
-        self._s = self.DeclareDiscreteState(self._initial_record(0.0))
-        deps = {self.discrete_state_ticket(self._s)}
+        index = self.DeclareDiscreteState(self._initial_record(0.0))
+        self._s = int(index)  # an int: pybind converts it faster than the index type
+        deps = {self.discrete_state_ticket(index)}
 
         def output(name, size, sl):
             def calc(context, out):

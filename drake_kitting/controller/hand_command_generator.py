@@ -78,6 +78,8 @@ class HandCommandGenerator(LeafSystem):
         self._s_int = self.DeclareDiscreteState(np.concatenate([[0.0], np.zeros(6), q0]))
         self.DeclareStateOutputPort("q_cmd", self._s_q)
         self.DeclareStateOutputPort("qdot_cmd", self._s_qdot)
+        # The group indices as ints for the tick (pybind converts them faster than the index type).
+        self._s_q, self._s_qdot, self._s_int = int(self._s_q), int(self._s_qdot), int(self._s_int)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
 

@@ -75,8 +75,9 @@ class TwistToJointRates(LeafSystem):
         self._inv_v_max_list = (1.0 / limit).tolist()
         self._x_cmd = self.DeclareVectorInputPort("x_cmd", 6)
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
-        self._s = self.DeclareDiscreteState(np.zeros(6))
-        self.DeclareStateOutputPort("arm_joint_rate_command", self._s)
+        index = self.DeclareDiscreteState(np.zeros(6))
+        self.DeclareStateOutputPort("arm_joint_rate_command", index)
+        self._s = int(index)  # an int: pybind converts it faster than the index type
         self.DeclarePeriodicDiscreteUpdateEvent(c.control_period, 0.0, self._update)
 
     def joint_rates(self, J: np.ndarray, x_cmd: np.ndarray) -> np.ndarray:
