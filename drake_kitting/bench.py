@@ -3,8 +3,9 @@
 Medians over repeats, and their spread, of: the controller tick (all Figure-2 blocks and the
 converters, no physics), camera feature extraction (320×240 and 640×480), a palm-camera render
 and a station step at rest, the real-time factor of a full kitting cycle (the 1 cm part's task,
-which looks through the camera, and the 10 cm case's with no camera built), Monte Carlo
-throughput with 1 and 2 worker processes, and the peak memory of this process.
+which looks through the camera, and the 10 cm case's with no camera built; over wall time and
+over CPU time), Monte Carlo throughput with 1 and 2 worker processes, and the peak memory of
+this process.
 """
 
 from __future__ import annotations
@@ -49,15 +50,22 @@ def _render_and_step(repeats: int) -> dict:
     }
 
 
-def _rtf(part: str, camera: bool, repeats: int) -> float:
-    """Median real-time factor of a full kitting cycle of ``part`` (simulated / wall time)."""
-    from drake_kitting.kitting.trial import TrialSpec, run_trial
+def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, float]:
+    """Median real-time factors of a full kitting cycle of ``part``: simulated time over wall
+    time, and over this process's CPU time (steadier on a shared machine; the renderer's
+    threads count in it)."""
+    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 
-    values = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        record, trial = run_trial(TrialSpec(part=part, camera=camera))
-        values.append(trial.context.get_time() / record.wall_time_s)
-    return statistics.median(values)
+        spec = TrialSpec(part=part, camera=camera)
+        built = build_trial(spec)
+        c0 = time.process_time()
+        record, trial = run_trial(spec, trial=built)
+        simulated = trial.context.get_time()
+        cpu.append(simulated / (time.process_time() - c0))
+        wall.append(simulated / record.wall_time_s)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def _mc_rate(workers: int, trials: int) -> float:
@@ -79,8 +87,10 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
     out.update(bench_vision(50 if quick else 200))
     out.update(_render_and_step(200 if quick else 1000))
-    out["rtf_full_cycle"] = _rtf("resin_part_1cm", True, n)
-    out["rtf_full_cycle_no_camera"] = _rtf("resin_case_10cm", False, n)
+    out["rtf_full_cycle"], out["cpu_rtf_full_cycle"] = _rtf("resin_part_1cm", True, n)
+    out["rtf_full_cycle_no_camera"], out["cpu_rtf_full_cycle_no_camera"] = _rtf(
+        "resin_case_10cm", False, n
+    )
     trials = 2 if quick else 4
     out["mc_trials_per_min_1"] = _mc_rate(1, trials)
     out["mc_trials_per_min_2"] = _mc_rate(2, 2 * trials)
@@ -107,6 +117,8 @@ def print_bench(r: dict) -> None:
         ("station step at rest, median", r["plant_step_ms_median"], "ms", ""),
         ("full cycle RTF (1 cm part, camera)", r["rtf_full_cycle"], "", "≥ 1 (aim 2)"),
         ("full cycle RTF (10 cm case, no camera)", r["rtf_full_cycle_no_camera"], "", "≥ 1"),
+        ("  the same over CPU time (1 cm, camera)", r["cpu_rtf_full_cycle"], "", ""),
+        ("  the same over CPU time (10 cm, no camera)", r["cpu_rtf_full_cycle_no_camera"], "", ""),
         ("Monte Carlo, 1 worker", r["mc_trials_per_min_1"], "trials/min", ""),
         ("Monte Carlo, 2 workers", r["mc_trials_per_min_2"], "trials/min", "≥ 1.7 × 1 worker"),
         ("peak memory", r["peak_rss_mb"], "MB", "≤ 1500"),
