@@ -42,6 +42,7 @@ from drake_kitting.controller.parameters import (
 )
 
 _EPS_T = 1e-9  # s: tick times are sums of periods; compare durations with this slack
+_DID_NOTHING = EventStatus.DidNothing()  # returned by value: one object serves every tick
 
 
 # Layout of the judgement's record (its abstract state).
@@ -127,7 +128,7 @@ class GoalJudgement(LeafSystem):
         r = context.get_discrete_state(self._s).get_value()
         phase, start, status, _, _, arm_since0, hand_since0 = r[0:_STARTS].tolist()
         if status != RUNNING:
-            return EventStatus.DidNothing()
+            return _DID_NOTHING
         p = self._params.EvalAbstract(context).get_value()
         d = self._data.EvalAbstract(context).get_value()
         t = context.get_time()
@@ -166,7 +167,7 @@ class GoalJudgement(LeafSystem):
                     reason = REASON_TIMEOUT if camera_ok else REASON_NO_CAMERA_FEATURE
                     outcome = (FAILED, reason)
         if not advance and outcome is None and (arm_since, hand_since) == (arm_since0, hand_since0):
-            return EventStatus.DidNothing()
+            return _DID_NOTHING
         new = r.copy()
         new[_ARM], new[_HAND] = arm_since, hand_since
         if advance:
