@@ -55,6 +55,10 @@ phases:
     timeout: 2.0
   descend_to_part_small_cup:
     <<: *descend_suction
+    # After approach_pick_by_view_small_cup: x, y (and the yaw the camera found) are held where
+    # the camera-corrected approach ended.
+    description: straight down onto the part until the pad's push-in balances the descent
+    reference: current
     tool_point: finger_3_cup_small
     K_fh: [0, 0, 0.16, 0, 0, 0]
     suction: [finger_3_cup_small]
@@ -177,6 +181,65 @@ phases:
     eps_arm: 0.06
 
   # ------------------------------------------------ small part: place on the guide mark (camera)
+  # --- Picking by the camera (eq. 5's pick-side Δcam; the paper picked every Experiment-2 part
+  # this way): the palm camera over the part's taught feature (kitting/teach.py), visual
+  # feedback until the feature is centred, then the given pick corrected by what it found.
+  view_part_small_cup:
+    description: the palm camera 100 mm above the part's taught feature, finger 3's cups down
+    reference: pick_view
+    offset: [0, 0, -0.1, 0, 0, 0]
+    tool_point: camera
+    q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    eps_arm: 0.01
+    v_max: 1.0
+  view_part_pinch_3:
+    description: the palm camera 100 mm above the part's taught feature, 1 and 2 parallel facing
+      3, open wide
+    reference: pick_view
+    offset: [0, 0, -0.1, 0, 0, 0]
+    tool_point: camera
+    q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.02
+    v_max: 1.5
+  align_to_part:
+    description: visual feedback (eq. 5, i_VFB = 1) until the part's feature is centred and at
+      its taught yaw; the fingers keep their command
+    reference: current
+    i_VFB: 1
+    camera_feature: part
+    tool_point: camera
+    # Metres per pixel at 0.1 m (f = 156 px): 6.4e-4; the yaw's rad per rad.
+    K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
+    K_xa: [10, 10, 0, 0, 0, 5]
+    eps_arm: 0.002
+    settle_time: 0.04
+    min_duration: 0.05
+    timeout: 2.0
+  approach_pick_by_view_small_cup:
+    description: 15 mm straight above the grasp point as the camera found it (the given pick
+      corrected by the alignment)
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
+    offset: [0, 0, 0.015, 0, 0, 0]
+    offset_frame: world
+    tool_point: finger_3_cup_small
+    K_xa: [12, 12, 12, 8, 8, 8]
+    eps_arm: 0.01
+    v_max: 1.0
+  approach_pick_by_view_pinch_3:
+    description: the pinch centre 30 mm straight above the grasp point as the camera found it
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
+    offset: [0, 0, 0.03, 0, 0, 0]
+    offset_frame: world
+    tool_point: pinch_centre
+    pinch_weights: [0.25, 0.25, 0.5]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.01
+    v_max: 1.0
+
   approach_guide_mark:
     description: the palm camera 80 mm above the given guide mark, looking down
     reference: mark
@@ -208,8 +271,9 @@ phases:
       15 mm up
     reference: place_by_mark
     mark_offset: [0, 0, 0.08, 180, 0, 0]
-    offset_frame: part
-    # 0.4 mm clear of the guide's walls, so that the part's edge never lands on a wall's top.
+    # Straight above in world: a tilt in the given place pose must not move the stand-off
+    # sideways (a 1.5 deg roll error moved a 15 mm stand-off 0.4 mm in the part frame).
+    offset_frame: world
     offset: [0, 0, 0.015, 0, 0, 0]
     tool_point: finger_3_cup_small
     K_xa: [12, 12, 12, 8, 8, 8]
@@ -255,6 +319,12 @@ phases:
     K_xa: [20, 20, 20, 10, 10, 10]
     eps_arm: 0.004
     v_max: 0.4
+  descend_by_view_to_pinch_3:
+    <<: *descend_pinch
+    description: lower the open fingers 28 mm, from 30 mm above the grasp point as the camera
+      found it to 2 mm above it
+    reference: current
+    offset: [0, 0, 0.028, 0, 0, 0]
   close_pinch_3: &close_pinch
     description: close until each finger's pads read f_fng_ref; the arm holds the pinch centre
     reference: current

@@ -24,6 +24,7 @@ PICK = RigidTransform(RollPitchYaw(0.01, -0.02, 0.4), [0.5, -0.25, 0.03])
 PLACE = RigidTransform(RollPitchYaw(0.0, 0.02, -0.3), [0.45, 0.2, 0.02])
 GRASP = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.2), [0.01, 0.0, 0.03])
 MARK = RigidTransform(RollPitchYaw(0.0, 0.02, -0.3), [0.51, 0.31, 0.02])
+FEATURE = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.2), [0.004, -0.002, 0.03])
 
 
 @pytest.fixture(scope="module")
@@ -58,6 +59,7 @@ def make(plant, p, config=None, **inputs):
         ("place_pose", PLACE),
         ("grasp_point", GRASP),
         ("mark_pose", MARK),
+        ("feature_point", FEATURE),
     ):
         block.GetInputPort(name).FixValue(context, AbstractValue.Make(X))
     return block, context
@@ -205,6 +207,65 @@ def test_place_by_mark_corrects_the_given_place_by_what_the_camera_found(plant):
     )
     # The test arm pose is not over the given mark, so the correction is not trivial.
     assert not np.allclose(C.GetAsMatrix4(), np.eye(4))
+
+
+def test_pick_view_aims_the_camera_at_the_taught_feature(plant):
+    """pick_view: target = pick ∘ X_part,F ∘ offset, for the camera tool point."""
+    offset = [0.0, 0.0, -0.1, 0.0, 0.0, 0.0]
+    p = params(reference="pick_view", offset=offset, tool_point="camera")
+    block, context = make(plant, p)
+    X_target = PICK @ FEATURE @ RigidTransform(offset[0:3])
+    p_WC = palm_pose(plant).multiply(hg.CAMERA_IN_P)
+    assert np.allclose(out(block, context, "pose_error")[0:3], X_target.translation() - p_WC)
+
+
+def test_pick_by_view_corrects_the_given_pick_by_what_the_camera_found(plant):
+    """C = X_WC (pick ∘ X_part,F ∘ view_offset)⁻¹; target = C ∘ pick ∘ X_PG ∘ offset."""
+    view_offset = [0.0, 0.0, -0.1, 0.0, 0.0, 0.0]
+    offset = [0.0, 0.0, -0.015, 0.0, 0.0, 0.0]
+    p = params(
+        reference="pick_by_view",
+        view_offset=view_offset,
+        offset=offset,
+        tool_point="finger_3_cup_small",
+    )
+    block, context = make(plant, p)
+    X_WP = palm_pose(plant)
+    X_WC = X_WP @ RigidTransform(hg.CAMERA_IN_P)
+    C = X_WC @ (PICK @ FEATURE @ RigidTransform(view_offset[0:3])).inverse()
+    X_target = C @ PICK @ GRASP @ RigidTransform(offset[0:3])
+    p_WT = X_WP.multiply(lip(2, 1))
+    assert np.allclose(
+        out(block, context, "pose_error")[0:3], X_target.translation() - p_WT, atol=1e-9
+    )
+    assert not np.allclose(C.GetAsMatrix4(), np.eye(4))
+    # Had the camera been exactly where the given pick said, C = I: the given pick itself.
+    p_plain = params(reference="pick", offset=offset, tool_point="finger_3_cup_small")
+    block2, context2 = make(plant, p_plain)
+    plain = out(block2, context2, "pose_error")[0:3]
+    assert not np.allclose(plain, out(block, context, "pose_error")[0:3])
+
+
+def test_offset_frame_world_stands_off_straight_up(plant):
+    """offset_frame world: the translation is along world axes however the reference tilts."""
+    offset = [0.0, 0.0, 0.015, 0.0, 0.0, 0.0]
+    p = params(reference="place", offset=offset, offset_frame="world", tool_point="palm")
+    block, context = make(plant, p)
+    X_target_p = (PLACE @ GRASP).translation() + np.array(offset[0:3])
+    p_WP = palm_pose(plant).translation()
+    assert np.allclose(out(block, context, "pose_error")[0:3], X_target_p - p_WP, atol=1e-12)
+    # In the reference frame instead, the tilted frame moves it sideways too.
+    p_ref = params(reference="place", offset=offset, tool_point="palm")
+    block2, context2 = make(plant, p_ref)
+    along = out(block2, context2, "pose_error")[0:3]
+    assert np.linalg.norm(along - (X_target_p - p_WP)) > 1e-4
+
+
+def test_camera_enable_selects_the_feature():
+    mark = params(i_VFB=1)
+    part = params(i_VFB=1, camera_feature="part")
+    off = params(camera_feature="part")
+    assert [mark.camera_enable[0], part.camera_enable[0], off.camera_enable[0]] == [1.0, 2.0, 0.0]
 
 
 def test_delta_x_eq5_switches_to_the_camera_with_i_vfb(plant):

@@ -55,6 +55,8 @@ from drake_kitting.controller.parameters import (
     REF_MARK,
     REF_NONE,
     REF_PICK,
+    REF_PICK_BY_VIEW,
+    REF_PICK_VIEW,
     REF_PLACE_BY_MARK,
     TOOL_CAMERA,
     TOOL_CUP,
@@ -207,6 +209,7 @@ class Abstraction(LeafSystem):
         self._place = self.DeclareAbstractInputPort("place_pose", Value(RigidTransform()))
         self._grasp = self.DeclareAbstractInputPort("grasp_point", Value(RigidTransform()))
         self._mark = self.DeclareAbstractInputPort("mark_pose", Value(RigidTransform()))
+        self._feature = self.DeclareAbstractInputPort("feature_point", Value(RigidTransform()))
 
         # (State group indices are kept as ints: pybind converts them faster than the index type.)
         self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
@@ -385,18 +388,27 @@ class Abstraction(LeafSystem):
             if p.reference == REF_CURRENT:
                 X_target = d.tool_pose() @ p.X_RT
             elif p.reference == REF_MARK:
-                X_target = self._mark.Eval(context) @ p.X_RT
-            elif p.reference == REF_PLACE_BY_MARK:
-                # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
-                X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
-                C = X_WC @ (self._mark.Eval(context) @ p.X_mark_offset).inverse()
-                given = C @ self._place.Eval(context)
-                X_PG = self._grasp.Eval(context)
-                X_target = given @ p.X_RT @ X_PG if p.offset_in_part else given @ X_PG @ p.X_RT
+                X_target = self._offset(self._mark.Eval(context), p)
+            elif p.reference == REF_PICK_VIEW:
+                X_ref = self._pick.Eval(context) @ self._feature.Eval(context)
+                X_target = self._offset(X_ref, p)
             else:
-                given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
+                if p.reference == REF_PLACE_BY_MARK:
+                    # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
+                    expected = self._mark.Eval(context) @ p.X_mark_offset
+                    given = self._corrected(d, expected, self._place.Eval(context))
+                elif p.reference == REF_PICK_BY_VIEW:
+                    # C = (camera now) (given pick ∘ X_part,F ∘ view_offset)⁻¹.
+                    pick = self._pick.Eval(context)
+                    expected = pick @ self._feature.Eval(context) @ p.X_view_offset
+                    given = self._corrected(d, expected, pick)
+                else:
+                    given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
                 X_PG = self._grasp.Eval(context)
-                X_target = given @ p.X_RT @ X_PG if p.offset_in_part else given @ X_PG @ p.X_RT
+                if p.offset_in_part:
+                    X_target = given @ p.X_RT @ X_PG
+                else:
+                    X_target = self._offset(given @ X_PG, p)
             R_target = X_target.rotation().matrix()
             e[_I_R : _I_R + 9] = R_target.ravel()
             e[_I_P : _I_P + 3] = X_target.translation()
@@ -408,6 +420,21 @@ class Abstraction(LeafSystem):
         e[_I_TARE : _I_TARE + 3] = f_W
         d.entry[:] = e  # for the latch
         return e
+
+    @staticmethod
+    def _offset(X_ref: RigidTransform, p) -> RigidTransform:
+        """T* = X_ref ∘ offset, or with ``offset_frame: world`` Trans_W(offset) ∘ X_ref ∘ Rot."""
+        if p.offset_in_world:
+            return RigidTransform(
+                X_ref.rotation() @ p.X_RT.rotation(), X_ref.translation() + p.X_RT.translation()
+            )
+        return X_ref @ p.X_RT
+
+    @staticmethod
+    def _corrected(d, expected_camera: RigidTransform, given: RigidTransform) -> RigidTransform:
+        """C ∘ given, C = X_W,camera now ∘ expected_camera⁻¹ (what the visual feedback moved)."""
+        X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+        return X_WC @ expected_camera.inverse() @ given
 
     def _pose_error(self, p, d, R, e, pw) -> None:
         """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record.

@@ -9,8 +9,10 @@ Input ports of the controller (names = the station's outputs they connect to):
 ``arm_position``, ``arm_velocity``, ``finger_position``, ``finger_velocity``, ``pad_readings``,
 ``suction_pressure``, ``camera_features`` (from the camera feature extractor), and the upper
 system's ``pick_pose``, ``place_pose`` (abstract RigidTransform: the given part poses in world,
-with their errors), ``grasp_point`` (abstract RigidTransform X_part,G) and ``mark_pose`` (the
-given pose of the place fixture's visual mark, with the place pose's error).
+with their errors), ``grasp_point`` (abstract RigidTransform X_part,G), ``mark_pose`` (the
+given pose of the place fixture's visual mark, with the place pose's error) and
+``feature_point`` (X_part,F: where the camera aims on the part's taught visual feature,
+``kitting/teach.py``; read only by the pick-side vision references).
 
 Output ports (names = the station's inputs they drive): ``arm_joint_rate_command``,
 ``finger_position_command``, ``suction_command``, ``camera_enable`` (also the camera feature
@@ -64,7 +66,7 @@ RAW_OUTPUTS = (
     "camera_enable",
 )
 #: The upper system's inputs.
-UPPER_INPUTS = ("pick_pose", "place_pose", "grasp_point", "mark_pose")
+UPPER_INPUTS = ("pick_pose", "place_pose", "grasp_point", "mark_pose", "feature_point")
 
 
 @dataclass

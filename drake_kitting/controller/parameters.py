@@ -18,7 +18,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_kitting.config.loading import num, vec
-from drake_kitting.controller.phases import Phase, Task
+from drake_kitting.controller.phases import CAMERA_FEATURES, Phase, Task
 from drake_kitting.station import hand_geometry as hg
 
 # Goal judgement's status codes (``status`` port, entry 0).
@@ -35,6 +35,9 @@ REASON_NAMES = {
 
 # Reference codes of ΔX (eq. 5).
 REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT, REF_MARK, REF_PLACE_BY_MARK = 0, 1, 2, 3, 4, 5
+REF_PICK_VIEW, REF_PICK_BY_VIEW = 6, 7
+#: offset_frame codes.
+OFFSET_REFERENCE, OFFSET_PART, OFFSET_WORLD = 0, 1, 2
 _REF_CODES = {
     "none": REF_NONE,
     "pick": REF_PICK,
@@ -42,6 +45,8 @@ _REF_CODES = {
     "current": REF_CURRENT,
     "mark": REF_MARK,
     "place_by_mark": REF_PLACE_BY_MARK,
+    "pick_view": REF_PICK_VIEW,
+    "pick_by_view": REF_PICK_BY_VIEW,
 }
 # Frames of r_d.
 RD_WORLD, RD_TARGET, RD_PICK, RD_PLACE = 0, 1, 2, 3
@@ -152,6 +157,8 @@ class PhaseParameters:
     #: offset_in_part, the offset applied in the given part frame before the grasp frame).
     X_RT: RigidTransform
     X_mark_offset: RigidTransform
+    #: The view phase's offset (pick_by_view).
+    X_view_offset: RigidTransform
     offset_in_part: bool
     tool_kind: int
     tool_finger: int
@@ -170,6 +177,8 @@ class PhaseParameters:
     settle_time: float
     timeout: float
     finish: int
+    #: offset_frame: world (the offset's translation along the world axes).
+    offset_in_world: bool = False
     # Which terms are active (skip work for zero terms).
     use_fh: bool = True
     use_xa: bool = True
@@ -236,13 +245,18 @@ class PhaseParameters:
             reference=_REF_CODES[phase.reference],
             X_RT=_pose6(phase.offset),
             X_mark_offset=_pose6(phase.mark_offset),
+            X_view_offset=_pose6(phase.view_offset),
             offset_in_part=phase.offset_frame == "part",
+            offset_in_world=phase.offset_frame == "world",
             tool_kind=kind,
             tool_finger=tool_finger,
             tool_cup=tool_cup,
             pinch_weights=weights,
             suction=_mask(phase.suction).astype(float),
-            camera_enable=np.array([float(phase.i_VFB)]),
+            # 0: camera off; else which feature to look for (the extractor's specs[k - 1]).
+            camera_enable=np.array(
+                [float(phase.i_VFB) * (1 + CAMERA_FEATURES.index(phase.camera_feature))]
+            ),
             require_vacuum=_mask(phase.require_vacuum),
             hold_vacuum=_mask(phase.hold_vacuum),
             v_max=float(phase.v_max),

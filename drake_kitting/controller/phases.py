@@ -44,7 +44,12 @@ from drake_kitting.station import hand_geometry as hg
 
 DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
 
-REFERENCES = ("none", "pick", "place", "current", "mark", "place_by_mark")
+REFERENCES = (
+    "none", "pick", "place", "current", "mark", "place_by_mark", "pick_view", "pick_by_view"
+)
+#: The features a vision phase can look for (the camera feature extractor's specs, in order).
+CAMERA_FEATURES = ("mark", "part")
+OFFSET_FRAMES = ("reference", "part", "world")
 R_D_FRAMES = ("world", "target", "pick", "place")
 FINISH_RULES = ("both", "arm", "hand", "either")
 TOOL_POINTS = ("palm", "camera", "pinch_centre", *hg.cup_names())
@@ -100,6 +105,10 @@ class Phase:
       ``offset_frame: part`` applies the offset in the given part pose's frame instead (before
       the grasp frame: T* = X_W,part · offset · X_part,G), so that e.g. "12 mm off the guide's
       walls" means the same for every part whatever its grasp yaw (pick / place only).
+      ``offset_frame: world`` applies the offset's translation along the world axes
+      (T* = Trans_W(offset) · X_ref · Rot(offset)): "15 mm straight above" stays straight above
+      however the given pose is tilted (a 1.5° tilt error would move a 15 mm stand-off 0.4 mm
+      sideways, and the vertical descent would keep it).
     * ``r_d_frame``: the axes r_d is given in: ``world`` (default), ``target`` (the target tool
       frame T*; needs a reference), ``pick`` or ``place`` (the given part pose's axes: e.g.
       "towards the guide's corner", -x and -y of the seat, whatever the fixture's yaw).
@@ -117,6 +126,16 @@ class Phase:
       given place pose corrected by what the camera found, C ∘ place, where C = X_W,camera now ∘
       (mark ∘ ``mark_offset``)⁻¹ — the camera's measured pose after alignment against where the
       given mark said it would be (``mark_offset`` = the alignment phase's offset).
+    * ``reference: pick_view`` and ``pick_by_view`` (the paper's pick-side Δcam, "the hand's
+      grasp point vs. the part's grasp point", §3.3 and §4: every Experiment-2 part was picked
+      with the camera): ``pick_view`` aims at the given pick pose composed with the part's
+      taught feature point X_part,F (``feature_point``, ``kitting/teach.py``) and ``offset``:
+      e.g. the camera 0.1 m above it, before visual feedback centres the part's feature
+      (``camera_feature: part``). ``pick_by_view`` is the given pick pose corrected by what the
+      camera found, C ∘ pick, with C = X_W,camera now ∘ (pick ∘ X_part,F ∘ ``view_offset``)⁻¹
+      (``view_offset`` = the view phase's offset); then as ``pick``.
+    * ``camera_feature``: what a vision phase (i_VFB = 1) looks for: ``mark`` (the guide mark)
+      or ``part`` (the part's own visual feature, from its part file).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
       integrand is f_fng_i − f_fng_ref_i (the paper's form is f_fng_ref = 0).
     * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
@@ -152,8 +171,10 @@ class Phase:
     r_d_frame: str = field(default="world", metadata={"choices": R_D_FRAMES})
     f_hnd_tare: bool = False
     offset: list[float] = vec(6)
-    offset_frame: str = field(default="reference", metadata={"choices": ("reference", "part")})
+    offset_frame: str = field(default="reference", metadata={"choices": OFFSET_FRAMES})
     mark_offset: list[float] = vec(6)
+    view_offset: list[float] = vec(6)
+    camera_feature: str = field(default="mark", metadata={"choices": CAMERA_FEATURES})
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
     f_fng_ref: list[float] = vec(3)
@@ -274,8 +295,14 @@ def _validate_phase(phase: Phase, file, path) -> None:
         raise InputError(file, f"{path}.pinch_weights", "must not all be zero")
     if phase.r_d_frame == "target" and phase.reference == "none":
         raise InputError(file, f"{path}.r_d_frame", "'target' needs a reference other than 'none'")
-    if phase.offset_frame == "part" and phase.reference not in ("pick", "place", "place_by_mark"):
+    if phase.offset_frame == "part" and phase.reference not in (
+        "pick", "place", "place_by_mark", "pick_by_view"
+    ):
         raise InputError(file, f"{path}.offset_frame", "'part' needs reference pick or place")
+    if phase.offset_frame == "world" and phase.reference in ("none", "current"):
+        raise InputError(
+            file, f"{path}.offset_frame", "'world' needs a given-pose reference (pick, place, ...)"
+        )
     if phase.timeout <= phase.min_duration:
         raise InputError(
             file,

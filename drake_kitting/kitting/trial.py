@@ -32,7 +32,7 @@ from drake_kitting.kitting.scoring import (
     placement_error,
     true_seat_pose,
 )
-from drake_kitting.kitting.teach import optical_centre
+from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
 from drake_kitting.paths import PHASES_DIR
 from drake_kitting.station.build import make_station
 from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
@@ -128,6 +128,14 @@ def _true_mark_pose(station) -> RigidTransform:
     return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
 
 
+def _pick_view_height(task) -> float | None:
+    """The camera's stand-off in the task's first ``pick_view`` phase [m], or None."""
+    for _, phase in task.phases:
+        if phase.reference == "pick_view":
+            return float(np.linalg.norm(phase.offset[0:3]))
+    return None
+
+
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
@@ -137,6 +145,14 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
     controller = build_controller(builder, task, initial_finger_position=None)
+    # The part's taught feature (kitting/teach.py), at the height of the task's view phase.
+    X_PF = grasp_pose_in_part(part)
+    part_feature = feature_spec(part)
+    view = _pick_view_height(task)
+    if spec.camera and view is not None:
+        taught = teach_feature(part, scenario.camera, height=view)
+        X_PF = taught.X_PF
+        part_feature.reference_yaw = taught.yaw
     if spec.camera:
         centre = list(optical_centre(scenario.camera))
         mark = FeatureSpec(
@@ -146,7 +162,11 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
             max_area_px=5000.0,
             reference_px=centre,
         )
-        features = builder.AddSystem(CameraFeatureExtractor(mark, rate_hz=scenario.camera.rate_hz))
+        part_feature.reference_px = centre
+        # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
+        features = builder.AddSystem(
+            CameraFeatureExtractor([mark, part_feature], rate_hz=scenario.camera.rate_hz)
+        )
         features.set_name("camera_feature_extractor")
         connect_to_station(builder, controller, station.diagram, features)
     else:
@@ -170,6 +190,7 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
         ("place_pose", given_place),
         ("grasp_point", grasp_pose_in_part(part)),
         ("mark_pose", given_mark),
+        ("feature_point", X_PF),
     ):
         src = builder.AddSystem(ConstantValueSource(Value(value)))
         src.set_name(f"upper_system_{name}")

@@ -2,7 +2,9 @@
 # placed by the camera on the guide mark (the paper's Table 2): the palm camera is centred on the
 # fixture's mark by visual feedback, and the given place pose is corrected by what it found.
 phases:
-  - approach_pick_small_cup
+  - view_part_small_cup
+  - align_to_part
+  - approach_pick_by_view_small_cup
   - descend_to_part_small_cup
   - suck_small_cup
   - lift_small_cup
