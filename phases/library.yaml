@@ -55,13 +55,14 @@ phases:
     timeout: 2.0
   descend_to_part_small_cup:
     <<: *descend_suction
-    # After approach_pick_by_view_small_cup: x, y (and the yaw the camera found) are held where
-    # the camera-corrected approach ended.
-    description: straight down onto the part until the pad's push-in balances the descent
-    reference: current
+    description: straight down onto the grasp point as the camera found it, until the pad's
+      push-in balances the descent
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
     tool_point: finger_3_cup_small
-    K_fh: [0, 0, 0.16, 0, 0, 0]
+    K_fh: [0, 0, 0.24, 0, 0, 0]
     suction: [finger_3_cup_small]
+    r_d: [0, 0, -0.15, 0, 0, 0]
 
   suck_large_cup: &suck
     description: keep pressing gently until the cup reads sealed
@@ -80,6 +81,9 @@ phases:
     K_fh: [0, 0, 0.04, 0, 0, 0]
     suction: [finger_3_cup_small]
     require_vacuum: [finger_3_cup_small]
+    # Let the vacuum build (tau_build 30 ms) before the lift pulls: a 5 g part hanging 10 mm
+    # off its Ø6 mm spot turns in the cup when lifted on a half-built seal.
+    min_duration: 0.08
 
   lift_large_cup: &lift_suction
     description: lift 30 mm, holding the vacuum; ends once the lift has slowed (the approach
@@ -97,6 +101,10 @@ phases:
     tool_point: finger_3_cup_small
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
+    # A gentle start: lifted at once to 0.6 m/s the part turned 1.1 deg about the cup (in-hand
+    # yaw no sensor sees); 0.3 m/s after a 2 m/s² ramp leaves 0.45 deg.
+    a_max: 2.0
+    v_max: 0.3
 
   approach_place_large_cup: &approach_place_suction
     description: over the given seat, 24 mm off the guide's walls (more than the pick and place
@@ -190,9 +198,9 @@ phases:
     offset: [0, 0, -0.1, 0, 0, 0]
     tool_point: camera
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
-    K_xa: [10, 10, 10, 8, 8, 8]
-    eps_arm: 0.01
-    v_max: 1.0
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.05
+    v_max: 1.5
   view_part_pinch_3:
     description: the palm camera 100 mm above the part's taught feature, 1 and 2 parallel facing
       3, open wide
@@ -212,7 +220,7 @@ phases:
     tool_point: camera
     # Metres per pixel at 0.1 m (f = 156 px): 6.4e-4; the yaw's rad per rad.
     K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
-    K_xa: [10, 10, 0, 0, 0, 5]
+    K_xa: [15, 15, 0, 0, 0, 8]
     eps_arm: 0.002
     settle_time: 0.04
     min_duration: 0.05
@@ -222,11 +230,11 @@ phases:
       corrected by the alignment)
     reference: pick_by_view
     view_offset: [0, 0, -0.1, 0, 0, 0]
-    offset: [0, 0, 0.015, 0, 0, 0]
+    offset: [0, 0, 0.008, 0, 0, 0]
     offset_frame: world
     tool_point: finger_3_cup_small
-    K_xa: [12, 12, 12, 8, 8, 8]
-    eps_arm: 0.01
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.03
     v_max: 1.0
   approach_pick_by_view_pinch_3:
     description: the pinch centre 30 mm straight above the grasp point as the camera found it
@@ -243,15 +251,16 @@ phases:
   approach_guide_mark:
     description: the palm camera 80 mm above the given guide mark, looking down
     reference: mark
+    mark_grasp_yaw: true
     # In the mark's frame (z up): 80 mm above it, turned over so that the approach axis is down.
     offset: [0, 0, 0.08, 180, 0, 0]
     tool_point: camera
-    K_xa: [10, 10, 10, 8, 8, 8]
+    K_xa: [15, 15, 15, 10, 10, 10]
     a_max: 4.0
-    v_max: 0.8
+    v_max: 1.2
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
-    eps_arm: 0.01
+    eps_arm: 0.05
   align_to_guide_mark:
     description: visual feedback (eq. 5, i_VFB = 1) until the mark is centred in the image
     reference: current
@@ -259,7 +268,7 @@ phases:
     tool_point: camera
     # eq. (5)'s K_cam: metres per pixel at 80 mm (focal length ~156 px at 320x240, 75 deg fov).
     K_cam: [0.00051, 0.00051, 0, 0, 0, 1.0]
-    K_xa: [8, 8, 0, 0, 0, 4]
+    K_xa: [15, 15, 0, 0, 0, 8]
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
     eps_arm: 0.002
@@ -270,26 +279,31 @@ phases:
     description: over the seat as the camera found it (the given place corrected by the mark),
       15 mm up
     reference: place_by_mark
+    mark_grasp_yaw: true
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     # Straight above in world: a tilt in the given place pose must not move the stand-off
     # sideways (a 1.5 deg roll error moved a 15 mm stand-off 0.4 mm in the part frame).
     offset_frame: world
-    offset: [0, 0, 0.015, 0, 0, 0]
+    offset: [0, 0, 0.008, 0, 0, 0]
     tool_point: finger_3_cup_small
-    K_xa: [12, 12, 12, 8, 8, 8]
+    K_xa: [15, 15, 15, 10, 10, 10]
     a_max: 4.0
     v_max: 0.8
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
-    eps_arm: 0.01
+    eps_arm: 0.03
   descend_to_seat_by_mark:
-    description: straight down onto the corrected seat until the part rests on it (the tared
-      force balances the descent); x, y held where the camera-corrected approach ended
-    reference: current
+    description: straight down onto the seat as the camera found it, until the part rests on
+      it (the tared force balances the descent)
+    reference: place_by_mark
+    mark_grasp_yaw: true
+    mark_offset: [0, 0, 0.08, 180, 0, 0]
     tool_point: finger_3_cup_small
     r_d: [0, 0, -0.1, 0, 0, 0]
     K_xa: [12, 12, 0, 8, 8, 8]
-    K_fh: [0, 0, 0.3, 0, 0, 0]
+    # Half the press of the first version (0.3): pressed harder, the off-centre part rests
+    # tilted under the cup and, let go, flattens and slides 0.7 mm.
+    K_fh: [0, 0, 0.6, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
@@ -321,10 +335,12 @@ phases:
     v_max: 0.4
   descend_by_view_to_pinch_3:
     <<: *descend_pinch
-    description: lower the open fingers 28 mm, from 30 mm above the grasp point as the camera
-      found it to 2 mm above it
-    reference: current
-    offset: [0, 0, 0.028, 0, 0, 0]
+    description: lower the open fingers until the pads are 2 mm above the grasp point as the
+      camera found it
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
+    offset: [0, 0, 0.002, 0, 0, 0]
+    offset_frame: world
   close_pinch_3: &close_pinch
     description: close until each finger's pads read f_fng_ref; the arm holds the pinch centre
     reference: current

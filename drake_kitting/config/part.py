@@ -176,6 +176,10 @@ class PartSpec:
     grasp_width: float | None = field(default=None, metadata={"positive": True})
     visual_feature: VisualFeature = field(default_factory=VisualFeature)
     contact: ContactSpec = field(default_factory=ContactSpec)
+    #: The intended seat's clearance from each of the guide's two side walls [m]: 0 for a part
+    #: placed by guide contact (pushed into the corner); a part placed by the camera on the
+    #: guide's mark is seated clear of the walls, which it must not touch on the way down.
+    seat_clearance: float = num(0.0, nonnegative=True, max=0.01)
 
 
 # --- finding and loading ----------------------------------------------------------------------

@@ -69,9 +69,10 @@ from drake_kitting.station import hand_geometry as hg
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
 _CAMERA_IN_P = tuple(float(v) for v in hg.CAMERA_IN_P)
-#: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6)].
-ENTRY_SIZE = 28
-_I_R, _I_P, _I_RD, _I_TARE = 1, 10, 13, 22
+#: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6),
+#: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
+ENTRY_SIZE = 42
+_I_R, _I_P, _I_RD, _I_TARE, _I_VIS, _I_CV, _I_C = 1, 10, 13, 22, 28, 29, 30
 
 
 def rotation_vector(R) -> list[float]:
@@ -384,24 +385,28 @@ class Abstraction(LeafSystem):
         """The phase-entry record (see :data:`ENTRY_SIZE`), read from the inputs now."""
         e = np.zeros(ENTRY_SIZE)
         e[0] = p.key
+        old = context.get_discrete_state(self._s_entry).get_value()
+        e[_I_VIS] = 1.0 if p.i_VFB else 0.0
+        e[_I_CV : _I_C + 12] = old[_I_CV : _I_C + 12]  # the vision correction carries on
         if p.reference != REF_NONE:
             if p.reference == REF_CURRENT:
                 X_target = d.tool_pose() @ p.X_RT
             elif p.reference == REF_MARK:
-                X_target = self._offset(self._mark.Eval(context), p)
+                X_target = self._offset(self._mark_frame(context, p), p)
             elif p.reference == REF_PICK_VIEW:
                 X_ref = self._pick.Eval(context) @ self._feature.Eval(context)
                 X_target = self._offset(X_ref, p)
             else:
-                if p.reference == REF_PLACE_BY_MARK:
-                    # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
-                    expected = self._mark.Eval(context) @ p.X_mark_offset
-                    given = self._corrected(d, expected, self._place.Eval(context))
-                elif p.reference == REF_PICK_BY_VIEW:
-                    # C = (camera now) (given pick ∘ X_part,F ∘ view_offset)⁻¹.
-                    pick = self._pick.Eval(context)
-                    expected = pick @ self._feature.Eval(context) @ p.X_view_offset
-                    given = self._corrected(d, expected, pick)
+                if p.reference in (REF_PLACE_BY_MARK, REF_PICK_BY_VIEW):
+                    if p.reference == REF_PLACE_BY_MARK:
+                        # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
+                        given = self._place.Eval(context)
+                        expected = self._mark_frame(context, p) @ p.X_mark_offset
+                    else:
+                        # C = (camera now) (given pick ∘ X_part,F ∘ view_offset)⁻¹.
+                        given = self._pick.Eval(context)
+                        expected = given @ self._feature.Eval(context) @ p.X_view_offset
+                    given = self._vision_correction(d, e, old, expected) @ given
                 else:
                     given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
                 X_PG = self._grasp.Eval(context)
@@ -421,6 +426,15 @@ class Abstraction(LeafSystem):
         d.entry[:] = e  # for the latch
         return e
 
+    def _mark_frame(self, context, p) -> RigidTransform:
+        """The given mark pose, turned about its z by the grasp yaw if ``mark_grasp_yaw``."""
+        X_WM = self._mark.Eval(context)
+        if not p.mark_grasp_yaw:
+            return X_WM
+        # X_part,G = [Rz(yaw) Rx(pi), p_G] (config.part.grasp_pose_in_part): Rz(yaw) = R_PG Rx(pi).
+        R_yaw = self._grasp.Eval(context).rotation() @ RotationMatrix.MakeXRotation(math.pi)
+        return X_WM @ RigidTransform(R_yaw)
+
     @staticmethod
     def _offset(X_ref: RigidTransform, p) -> RigidTransform:
         """T* = X_ref ∘ offset, or with ``offset_frame: world`` Trans_W(offset) ∘ X_ref ∘ Rot."""
@@ -431,10 +445,23 @@ class Abstraction(LeafSystem):
         return X_ref @ p.X_RT
 
     @staticmethod
-    def _corrected(d, expected_camera: RigidTransform, given: RigidTransform) -> RigidTransform:
-        """C ∘ given, C = X_W,camera now ∘ expected_camera⁻¹ (what the visual feedback moved)."""
-        X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
-        return X_WC @ expected_camera.inverse() @ given
+    def _vision_correction(d, e, old, expected_camera: RigidTransform) -> RigidTransform:
+        """C = X_W,camera now ∘ expected_camera⁻¹: what the visual feedback moved the camera by.
+
+        Measured at the entry of a by-view phase that directly follows a vision phase (the
+        camera is where the feedback left it), and kept in the entry record: the later by-view
+        phases (e.g. the descent after the approach) reuse it, so each of them holds the
+        corrected target and an approach may end before it has fully converged.
+        """
+        if old[_I_VIS] > 0.5 or old[_I_CV] < 0.5:
+            X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+            C = X_WC @ expected_camera.inverse()
+            e[_I_CV] = 1.0
+            e[_I_C : _I_C + 9] = C.rotation().matrix().ravel()
+            e[_I_C + 9 : _I_C + 12] = C.translation()
+            return C
+        R = RotationMatrix(e[_I_C : _I_C + 9].reshape(3, 3))
+        return RigidTransform(R, e[_I_C + 9 : _I_C + 12])
 
     def _pose_error(self, p, d, R, e, pw) -> None:
         """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record.

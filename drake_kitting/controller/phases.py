@@ -134,6 +134,13 @@ class Phase:
       (``camera_feature: part``). ``pick_by_view`` is the given pick pose corrected by what the
       camera found, C ∘ pick, with C = X_W,camera now ∘ (pick ∘ X_part,F ∘ ``view_offset``)⁻¹
       (``view_offset`` = the view phase's offset); then as ``pick``.
+      C (for ``pick_by_view`` and ``place_by_mark`` alike) is measured at the entry of the
+      by-view phase that directly follows a vision phase, and reused by the by-view phases
+      after it (a descent after the approach holds the same corrected target).
+    * ``mark_grasp_yaw``: the mark's frame, for ``reference: mark`` and for ``place_by_mark``'s
+      ``mark_offset``, turned about its vertical by the part's grasp yaw: the camera looks at the
+      mark with the hand turned as it will be at the place, so that the hand need not turn
+      between the mark and the seat.
     * ``camera_feature``: what a vision phase (i_VFB = 1) looks for: ``mark`` (the guide mark)
       or ``part`` (the part's own visual feature, from its part file).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
@@ -174,6 +181,7 @@ class Phase:
     offset_frame: str = field(default="reference", metadata={"choices": OFFSET_FRAMES})
     mark_offset: list[float] = vec(6)
     view_offset: list[float] = vec(6)
+    mark_grasp_yaw: bool = False
     camera_feature: str = field(default="mark", metadata={"choices": CAMERA_FEATURES})
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)

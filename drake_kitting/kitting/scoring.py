@@ -22,9 +22,14 @@ ANGLE_TOLERANCE_DEG = 1.0
 
 
 def seat_in_fixture(spec: PartSpec) -> RigidTransform:
-    """X_FS: the part frame's intended pose in the fixture's ``seat_corner`` frame."""
+    """X_FS: the part frame's intended pose in the fixture's ``seat_corner`` frame.
+
+    Against both side walls (the bounding box's half extents from the corner), plus the part's
+    ``seat_clearance`` from each wall.
+    """
     h = half_extents(spec)
-    return RigidTransform([float(h[0]), float(h[1]), 0.0])
+    c = float(spec.seat_clearance)
+    return RigidTransform([float(h[0]) + c, float(h[1]) + c, 0.0])
 
 
 def true_seat_pose(scenario: Scenario, spec: PartSpec) -> RigidTransform:

@@ -21,7 +21,10 @@ geometry:
     pose: [0.013, 0.0, 0.007, 0.0, 0.0, 0.0]
     color: [0.08, 0.08, 0.08, 1.0]
 grasp_point: [-0.007, 0.0, 0.006]
-grasp_yaw_deg: 0.0
+# Finger 3 points along +y of the part (grasp frame x = -y): its large cup, 30 mm further out
+# along the finger at the small cup's lip height, then overhangs the open side of the seat, never
+# a guide wall (at yaw 0 it lands on the -x wall's top) nor the boss (yaw 180).
+grasp_yaw_deg: -90.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.05..0.25 m from the part.
 visual_feature:
   kind: dark_blob
@@ -33,3 +36,7 @@ contact:
   mu_static: 0.45
   mu_dynamic: 0.35
   dissipation: 10.0
+# Placed by the camera on the guide's mark (not pushed against the walls): seated 1 mm clear of
+# each side wall, so that the part, which hangs tilted off its small pad, does not catch a
+# wall's top edge on the way down.
+seat_clearance: 0.001
