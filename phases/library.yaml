@@ -221,7 +221,7 @@ phases:
     # Metres per pixel at 0.1 m (f = 156 px): 6.4e-4; the yaw's rad per rad.
     K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
     K_xa: [15, 15, 0, 0, 0, 8]
-    eps_arm: 0.002
+    eps_arm: 0.004
     settle_time: 0.04
     min_duration: 0.05
     timeout: 2.0
@@ -271,7 +271,7 @@ phases:
     K_xa: [15, 15, 0, 0, 0, 8]
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
-    eps_arm: 0.002
+    eps_arm: 0.004
     settle_time: 0.05
     min_duration: 0.05
     timeout: 2.0

@@ -1,6 +1,7 @@
 """Teaching a part's visual feature (kitting/teach.py): rendered with Drake's VTK renderer."""
 
 import dataclasses
+import math
 
 import pytest
 
@@ -37,7 +38,9 @@ def test_off_centre_grasp_point_taught_at_the_silhouette():
     assert 0.0 <= x < 5e-4 and abs(y) < 5e-5
     assert z == pytest.approx(part.grasp_point[2])
     assert taught.yaw_defined  # a 4:1 bar has an axis
-    assert taught.yaw == pytest.approx(0.0, abs=0.01)  # along the grasp frame's x
+    # Its grasp yaw is -90 deg: the bar lies along the grasp frame's (the image's) y axis.
+    assert part.grasp_yaw_deg == pytest.approx(-90.0)
+    assert abs(taught.yaw) == pytest.approx(math.pi / 2, abs=0.01)
 
 
 def test_feature_not_seen_is_bad_part_input():

@@ -399,6 +399,10 @@ def test_drake_no_render_when_disabled(rendered_scene):
     context = simulator.get_mutable_context()
     port = diagram.GetInputPort("enable")
     port.FixValue(context, [1.0])
+    # The first update after switching on only arms (a held frame may predate the switch).
+    simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
+    assert rendered_scene[3].count == 0
+    assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 0.0
     simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
     assert rendered_scene[3].count >= 1
     assert diagram.GetOutputPort("camera_features").Eval(context)[0] == 1.0
@@ -427,12 +431,14 @@ def test_extractor_selects_the_feature_by_enable_value():
     out = extractor.GetOutputPort("camera_features")
     simulator = Simulator(extractor, context)
     enable.FixValue(context, [1.0])
-    simulator.AdvanceTo(1.5 / RATE_HZ)
+    simulator.AdvanceTo(2.5 / RATE_HZ)
     valid, du, dv, _ = out.Eval(context)
     assert valid == 1.0
     assert (du, dv) == pytest.approx((150.0 - 159.5, 110.0 - 119.5), abs=0.2)
-    # The part's feature (2): until an update has looked for it, nothing (not the disc).
+    # The part's feature (2): nothing (not the disc) until an update after the one that arms.
     enable.FixValue(context, [2.0])
+    assert out.Eval(context)[0] == 0.0
+    simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
     assert out.Eval(context)[0] == 0.0
     simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
     valid, du, dv, _ = out.Eval(context)

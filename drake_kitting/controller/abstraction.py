@@ -42,6 +42,7 @@ and reused by the twist converter), ``pose_error`` (ΔX alone, for logs), ``suct
 import math
 
 import numpy as np
+from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.common.value import Value
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
@@ -214,6 +215,9 @@ class Abstraction(LeafSystem):
 
         # (State group indices are kept as ints: pybind converts them faster than the index type.)
         self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
+        #: The camera's remaining visual-feedback motion K_cam R_arm Δcam (world, 6) at the last
+        #: tick of a vision phase with a valid feature: the by-view references add it to C.
+        self._s_vfb = int(self.DeclareDiscreteState(np.zeros(6)))
         # The bus: computed once per tick (a cached output), the named outputs read from it.
         self._data = self.DeclareAbstractOutputPort(
             "abstract_data",
@@ -277,6 +281,8 @@ class Abstraction(LeafSystem):
         d = self._data.EvalAbstract(context).get_value()
         if d.entry_new:  # this tick made the phase-entry record: keep it
             discrete_state.get_mutable_value(self._s_entry)[:] = d.entry
+        if d.camera_valid[0] > 0.5:
+            discrete_state.get_mutable_value(self._s_vfb)[:] = d.delta_x
 
     def _compute(self, context, value) -> None:
         d = value.get_mutable_value()
@@ -406,7 +412,8 @@ class Abstraction(LeafSystem):
                         # C = (camera now) (given pick ∘ X_part,F ∘ view_offset)⁻¹.
                         given = self._pick.Eval(context)
                         expected = given @ self._feature.Eval(context) @ p.X_view_offset
-                    given = self._vision_correction(d, e, old, expected) @ given
+                    vfb = context.get_discrete_state(self._s_vfb).get_value()
+                    given = self._vision_correction(d, e, old, expected, vfb) @ given
                 else:
                     given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
                 X_PG = self._grasp.Eval(context)
@@ -445,9 +452,12 @@ class Abstraction(LeafSystem):
         return X_ref @ p.X_RT
 
     @staticmethod
-    def _vision_correction(d, e, old, expected_camera: RigidTransform) -> RigidTransform:
-        """C = X_W,camera now ∘ expected_camera⁻¹: what the visual feedback moved the camera by.
+    def _vision_correction(d, e, old, expected_camera: RigidTransform, vfb) -> RigidTransform:
+        """C = X_W,camera* ∘ expected_camera⁻¹: where vision put the camera vs. the given poses.
 
+        X_W,camera* is the camera now plus the motion the feedback still asked for at its last
+        valid frame, ``vfb`` = K_cam R_arm Δcam (eq. 5; world): a feedback that came to rest
+        within ε_arm stops ε_arm / K_xa short of centred, and that remainder is known.
         Measured at the entry of a by-view phase that directly follows a vision phase (the
         camera is where the feedback left it), and kept in the entry record: the later by-view
         phases (e.g. the descent after the approach) reuse it, so each of them holds the
@@ -455,6 +465,15 @@ class Abstraction(LeafSystem):
         """
         if old[_I_VIS] > 0.5 or old[_I_CV] < 0.5:
             X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+            if old[_I_VIS] > 0.5:
+                w = np.asarray(vfb[3:6], dtype=float)
+                angle = float(np.linalg.norm(w))
+                R = (
+                    RotationMatrix(AngleAxis(angle, w / angle))
+                    if angle > 1e-12
+                    else RotationMatrix()
+                )
+                X_WC = RigidTransform(R @ X_WC.rotation(), X_WC.translation() + vfb[0:3])
             C = X_WC @ expected_camera.inverse()
             e[_I_CV] = 1.0
             e[_I_C : _I_C + 9] = C.rotation().matrix().ravel()

@@ -44,8 +44,10 @@ FEATURE_KINDS = ("dark_blob", "color_blob")
 
 #: Below this normalised second-moment anisotropy, sqrt((mu20-mu02)^2 + 4 mu11^2) / (mu20+mu02)
 #: (0 for a disc or a square, 0.6 for a 2:1 rectangle, 1 for a line), the blob has no usable
-#: major axis: ``Features.yaw_defined`` is False and ``dyaw`` is reported as 0.
-MIN_YAW_ANISOTROPY = 0.05
+#: major axis: ``Features.yaw_defined`` is False and ``dyaw`` is reported as 0. The yaw's noise
+#: grows as 1 / anisotropy: the 70 x 60 mm PCB (0.15, its components' edges aliasing under
+#: sub-pixel motion) jittered by ±1.5° and kept the visual feedback from ever coming to rest.
+MIN_YAW_ANISOTROPY = 0.3
 
 #: Layout of the ``camera_features`` output port and of the extractor's discrete state.
 CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw]
@@ -274,7 +276,9 @@ class CameraFeatureExtractor(LeafSystem):
     Output port:
         camera_features: ``[valid, du, dv, dyaw]`` (pixels, pixels, rad; see :class:`Features`).
 
-    A periodic discrete update at ``rate_hz`` stores the latest ``[valid, du, dv, dyaw]``. The
+    A periodic discrete update at ``rate_hz`` stores the latest ``[valid, du, dv, dyaw]``; the
+    first update after ``enable`` turns on or changes feature only arms it (a frame held by a
+    camera shutter from before the switch must not be read as the new feature's). The
     image port is evaluated only in that update and only while ``enable`` is on, so the upstream
     ``RgbdSensor`` renders only in vision phases. While ``enable`` is off the update stores zeros
     and the output reads ``valid = 0`` at once (it depends on ``enable`` directly, never on the
@@ -331,6 +335,13 @@ class CameraFeatureExtractor(LeafSystem):
 
     def _update(self, context, discrete_state):
         k = self._selector(context)
+        stored = context.get_discrete_state(self._selector_index).value()[0]
+        if k and stored not in (k, -k):
+            # The first update after switching on (or to another feature) may see a frame held
+            # from before (a shutter samples at the same instants): skip it (selector -k).
+            discrete_state.set_value(int(self._state_index), np.zeros(CAMERA_FEATURES_SIZE))
+            discrete_state.set_value(int(self._selector_index), np.array([-float(k)]))
+            return EventStatus.Succeeded()
         if k:
             image = self._image_port.Eval(context)
             value = extract_features(image.data, self._specs[k - 1]).as_vector()
