@@ -20,7 +20,7 @@ def _check(record):
     assert record.place_error_mm <= 1.0
     assert record.cycle_time_s <= 4.0
     names = [p["name"] for p in record.phases]
-    assert names[0].startswith("approach_pick") and names[-1].startswith("retreat")
+    assert names[0].startswith(("approach_pick", "view_part")) and names[-1].startswith("retreat")
     assert all(p["t_end"] is not None and p["t_end"] >= p["t_start"] for p in record.phases)
 
 
@@ -31,12 +31,26 @@ def test_resin_case_experiment_2_conditions():
     _check(record)
 
 
-def test_pcb_three_finger_pinch_with_the_experiment_2_place_error():
-    # The Experiment-2 *pick* error (+10 mm along the line of fingers 1 and 2) is not corrected
-    # yet (it needs camera feedback at the pick): the place error is absorbed by guide contact.
-    record, _ = run_trial(TrialSpec(part="pcb", place_error=PLACE_ERROR_2))
+def test_pcb_three_finger_pinch_experiment_2_conditions():
+    """Picked by the camera (the pick error corrected), placed by guide contact."""
+    spec = TrialSpec(part="pcb", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
+    record, _ = run_trial(spec)
     print(record)
     _check(record)
+    assert [p["name"] for p in record.phases][:3] == [
+        "view_part_pinch_3",
+        "align_to_part",
+        "approach_pick_by_view_pinch_3",
+    ]
+
+
+def test_small_part_experiment_2_conditions():
+    """Picked by the camera, placed by the camera on the guide mark: both given errors."""
+    spec = TrialSpec(part="resin_part_1cm", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
+    record, _ = run_trial(spec)
+    print(record)
+    _check(record)
+    assert record.place_angle_error_deg <= 1.0
 
 
 def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
