@@ -71,18 +71,9 @@ class SuctionCups(LeafSystem):
         self._area = config.area_ratio * math.pi * self._radius**2  # m²
         # Rim sample points in the lip frame (at 95 % of the radius, on the lip plane).
         ang = np.linspace(0.0, 2 * math.pi, RIM_POINTS, endpoint=False)
-        rim_L = [
+        self._rim_L = [
             np.vstack([0.95 * r * np.cos(ang), 0.95 * r * np.sin(ang), np.zeros(RIM_POINTS)])
             for r in self._radius
-        ]
-        # The per-step geometry works on plain arrays in the cup's body frame B (pydrake's
-        # RigidTransform operators cost microseconds each on this path): the lip centre p_BL,
-        # the cup axis z_B and the rim points (one per row).
-        self._p_BL = [X.translation().copy() for X in self._X_BL]
-        self._z_B = [X.rotation().matrix()[:, 2].copy() for X in self._X_BL]
-        self._rim_B = [
-            (X.rotation().matrix() @ r + X.translation()[:, None]).T.copy()
-            for X, r in zip(self._X_BL, rim_L, strict=True)
         ]
         # The geometries that can be sucked: every proximity geometry of a part body.
         self._part_bodies = list(part_bodies)
@@ -119,7 +110,6 @@ class SuctionCups(LeafSystem):
         for k in range(hg.NUM_CUPS):
             on_cup = ExternallyAppliedSpatialForce()
             on_cup.body_index = BodyIndex(int(self._cup_body_index[k]))
-            on_cup.p_BoBq_B = self._p_BL[k]
             self._force_pair.append((on_cup, ExternallyAppliedSpatialForce()))
         # State per cup: [pressure kPa, seal factor, object body index (-1: none), p_ON (3)],
         # where p_ON is the object's point nearest the lip, in the object's body frame.
@@ -148,10 +138,9 @@ class SuctionCups(LeafSystem):
     # --- geometry --------------------------------------------------------------------------
     def _contact(self, query, k, X_WB_cup):
         """For cup k: (rim gap g, object body index, lip point in W, object witness in W)."""
-        R_WB = X_WB_cup.rotation().matrix()
-        p_WB = X_WB_cup.translation()
+        X_WL = X_WB_cup @ self._X_BL[k]
         band = self._config.capture_gap
-        p_WLo = R_WB @ self._p_BL[k] + p_WB
+        p_WLo = X_WL.translation()
         to_body = self._geometry_to_body
         nearest = None
         for d in query.ComputeSignedDistanceToPoint(p_WLo, band + self._radius[k]):
@@ -161,7 +150,7 @@ class SuctionCups(LeafSystem):
             return math.inf, None, p_WLo, None
         body = to_body[nearest.id_G]
         geometries = self._body_geometries[body]
-        rim_W = self._rim_B[k] @ R_WB.T + p_WB  # one point per row
+        rim_W = X_WL.multiply(self._rim_L[k]).T.copy()  # one point per row
         gap = -math.inf
         for p_WR in rim_W:
             d_min = math.inf  # nothing of the body within the band: the seal is open there
@@ -205,7 +194,7 @@ class SuctionCups(LeafSystem):
             else:
                 body[k] = float(b)
                 X_WO = query.GetPoseInWorld(self._frame_of_body[b])
-                p_ON[3 * k : 3 * k + 3] = (p_WN - X_WO.translation()) @ X_WO.rotation().matrix()
+                p_ON[3 * k : 3 * k + 3] = X_WO.inverse().multiply(p_WN)
             target = c.vacuum_kpa * seal[k] if on else 0.0
             alpha = a_build if target > pressure[k] else a_vent
             pressure[k] += alpha * (target - pressure[k])
@@ -220,14 +209,19 @@ class SuctionCups(LeafSystem):
         if active:
             query = self._query.Eval(context)
             for k in active:
-                R_WB = query.GetPoseInWorld(self._cup_frame[k]).rotation().matrix()
-                f_W = (x[k] * 1e3 * self._area[k]) * (R_WB @ self._z_B[k])
+                X_WB = query.GetPoseInWorld(self._cup_frame[k])
+                X_WL = X_WB @ self._X_BL[k]
+                f_W = (x[k] * 1e3 * self._area[k]) * X_WL.rotation().col(2)
+                b = int(x[2 * n + k])
+                X_WO = query.GetPoseInWorld(self._frame_of_body[b])
+                p_WN = X_WO.multiply(x[3 * n + 3 * k : 3 * n + 3 * k + 3])
                 on_cup, on_object = self._force_pair[k]
-                # On the cup at its lip centre, fixed in B; on the object at its point p_ON
-                # nearest the lip (state, in the object's body frame O).
+                # On the cup at its lip centre; on the object at its point p_ON nearest the lip
+                # (state, in the object's body frame), both given in the body frames.
+                on_cup.p_BoBq_B = X_WB.inverse().multiply(X_WL.translation())
                 on_cup.F_Bq_W = SpatialForce(_ZERO3, f_W)
-                on_object.body_index = BodyIndex(int(x[2 * n + k]))
-                on_object.p_BoBq_B = x[3 * n + 3 * k : 3 * n + 3 * k + 3]
+                on_object.body_index = BodyIndex(b)
+                on_object.p_BoBq_B = X_WO.inverse().multiply(p_WN)
                 on_object.F_Bq_W = SpatialForce(_ZERO3, -f_W)
                 forces += (on_cup, on_object)
         output.set_value(forces)
