@@ -356,3 +356,49 @@ def test_tare_zeroes_f_hnd_at_phase_entry(plant):
     block_zero, context_zero = make(plant, params(), pad_readings=pads)
     expected = out(block_ref, context_ref, "f_hnd") - out(block_zero, context_zero, "f_hnd")
     assert np.allclose(out(block, context, "f_hnd"), expected, atol=1e-12)
+
+
+def test_the_bus_survives_a_context_clone(plant):
+    # The bus's vectors are views into one buffer: a cloned context (Drake deep-copies the
+    # abstract value) must keep them so, and its own.
+    pads = np.zeros(18)
+    pads[0::3] = 0.001
+    block, context = make(plant, params(reference="pick"), pad_readings=pads)
+    bus = block.GetOutputPort("abstract_data")
+    d = bus.Eval(context)
+    f0, dx0 = d.f_hnd.copy(), d.delta_x.copy()
+    clone = context.Clone()
+    pads2 = pads.copy()
+    pads2[3] = 0.004
+    block.GetInputPort("pad_readings").FixValue(clone, pads2)
+    block.GetInputPort("arm_position").FixValue(clone, Q_ARM + 0.01)
+    d2 = bus.Eval(clone)
+    assert d2 is not d
+    for name in ("f_hnd", "delta_x", "f_fng", "v_arm_norm", "sealed"):
+        assert np.array_equal(
+            getattr(d2, name), out(block, clone, name if name != "sealed" else "suction_sealed")
+        )
+    assert not np.allclose(d2.f_hnd, f0) and not np.allclose(d2.delta_x, dx0)
+    assert np.array_equal(bus.Eval(context).f_hnd, f0)  # the original is untouched
+    assert np.array_equal(out(block, context, "f_hnd"), f0)
+
+
+def test_the_tick_s_rotation_vector_equals_the_general_one():
+    from drake_kitting.controller.abstraction import (
+        _mul_t,
+        _rotation_vector_of_difference,
+        rotation_vector,
+    )
+
+    rng = np.random.default_rng(3)
+    for k in range(200):
+        rpy = rng.uniform(-np.pi, np.pi, 3) if k % 4 else rng.uniform(-1e-8, 1e-8, 3)
+        R_t = RollPitchYaw(rpy).ToRotationMatrix().matrix()
+        R = RollPitchYaw(rng.uniform(-np.pi, np.pi, 3)).ToRotationMatrix().matrix()
+        if k % 4 == 0:
+            R = R_t  # no rotation between them
+        if k % 9 == 0:  # about π apart
+            R = (RollPitchYaw(0.0, 0.0, np.pi - 1e-6).ToRotationMatrix().matrix() @ R_t.T).T
+        e = [0.0, *R_t.ravel().tolist()]
+        expected = rotation_vector(_mul_t(R_t.tolist(), R.tolist()))
+        assert _rotation_vector_of_difference(e, R.tolist()) == expected

@@ -39,6 +39,7 @@ and reused by the twist converter), ``pose_error`` (ΔX alone, for logs), ``suct
 (vacuum ≥ threshold per cup), ``camera_valid``.
 """
 
+import copy
 import math
 
 import numpy as np
@@ -116,6 +117,50 @@ def _mul_t(A, B):
     ]  # fmt: skip
 
 
+def _rotation_vector_of_difference(e, R) -> list[float]:
+    """θ·k of R_t Rᵀ, with R_t row-major in ``e[1:10]`` (the entry record) and R nested lists.
+
+    The same products and sums as ``rotation_vector(_mul_t(R_t, R))``, without the lists."""
+    _, a00, a01, a02, a10, a11, a12, a20, a21, a22 = e[0:10]
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = R
+    r00 = a00 * b00 + a01 * b01 + a02 * b02
+    r11 = a10 * b10 + a11 * b11 + a12 * b12
+    r22 = a20 * b20 + a21 * b21 + a22 * b22
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
+    c = c if c < 1.0 else 1.0  # max(-1, min(1, c)), NaN included
+    c = c if c > -1.0 else -1.0
+    wx = (a20 * b10 + a21 * b11 + a22 * b12) - (a10 * b20 + a11 * b21 + a12 * b22)
+    wy = (a00 * b20 + a01 * b21 + a02 * b22) - (a20 * b00 + a21 * b01 + a22 * b02)
+    wz = (a10 * b00 + a11 * b01 + a12 * b02) - (a00 * b10 + a01 * b11 + a02 * b12)
+    theta = math.acos(c)
+    if theta < 1e-7:
+        return [0.5 * wx, 0.5 * wy, 0.5 * wz]
+    if theta > math.pi - 1e-4:  # sin θ → 0: the general path (Drake's robust conversion)
+        return rotation_vector(_mul_t([e[1:4], e[4:7], e[7:10]], R))
+    k = theta / (2.0 * math.sin(theta))
+    return [k * wx, k * wy, k * wz]
+
+
+#: The bus's vectors, views into one buffer (written with one assignment per tick): name, size.
+_BUS_LAYOUT = (
+    ("delta_x", 6),
+    ("pose_error", 6),
+    ("f_hnd", 6),
+    ("delta_f_fng", _NF),
+    ("f_fng", _NF),
+    ("v_arm_norm", 1),
+    ("qdot_act_norm", 1),
+    ("sealed", hg.NUM_CUPS),
+    ("camera_valid", 1),
+    ("p_WT", 3),
+)
+_BUS_SIZE = sum(n for _, n in _BUS_LAYOUT)
+_BUS_NAMES = frozenset([name for name, _ in _BUS_LAYOUT] + ["_buf", "params"])
+_ZERO3 = (0.0, 0.0, 0.0)
+_ZERO6 = (0.0,) * 6
+_ZERO_CUPS = (0.0,) * hg.NUM_CUPS
+
+
 class AbstractData:
     """One tick's abstract data: the value of the ``abstract_data`` port (a bus).
 
@@ -124,33 +169,58 @@ class AbstractData:
     Arrays are reused between ticks: read them, never keep or modify them.
     Attributes: delta_x (6), pose_error (6), f_hnd (6), delta_f_fng (3), f_fng (3), q_act (6),
     v_arm_norm (1), qdot_act_norm (1), sealed (6), camera_valid (1), p_PT (3), p_WT (3),
-    jacobian (6x6), X_WP_matrix (4x4), R_WP (3x3 array), entry (the record latched at phase
-    entry, :data:`ENTRY_SIZE`: phase key, R_WT* row-major, p_WT*, the rotation of r_d's frame
-    row-major, the f_hnd tare), entry_new (the record was made at this tick: phase entry, for the
-    latch), R_rd (3x3 array: r_d's frame in world, this phase), fingers
-    (a :class:`FingerKinematics` at q_act).
+    jacobian (6x6), X_WP_matrix (4x4), R_WP (3x3 array, a view of X_WP_matrix; R_WP_rows: the
+    same as nested lists), entry (the record latched at phase entry, :data:`ENTRY_SIZE`: phase
+    key, R_WT* row-major, p_WT*, the rotation of r_d's frame row-major, the f_hnd tare),
+    entry_new (the record was made at this tick: phase entry, for the latch), R_rd (3x3 array:
+    r_d's frame in world, this phase), fingers (a :class:`FingerKinematics` at q_act), params
+    (the phase parameters these data were computed with: the abstraction's ``phase_parameters``
+    input, which every block receives from the extractor; None in a bus built by hand).
+    The vectors from delta_x to p_WT are views into one buffer (the abstraction writes them
+    with one assignment per tick).
     """
 
     def __init__(self):
-        self.delta_x = np.zeros(6)
-        self.pose_error = np.zeros(6)
-        self.f_hnd = np.zeros(6)
-        self.delta_f_fng = np.zeros(_NF)
-        self.f_fng = np.zeros(_NF)
+        self._buf = np.zeros(_BUS_SIZE)
+        i = 0
+        for name, n in _BUS_LAYOUT:
+            setattr(self, name, self._buf[i : i + n])
+            i += n
         self.q_act = np.zeros(_NJ)
-        self.v_arm_norm = np.zeros(1)
-        self.qdot_act_norm = np.zeros(1)
-        self.sealed = np.zeros(hg.NUM_CUPS)
-        self.camera_valid = np.zeros(1)
         self.p_PT = np.zeros(3)
-        self.p_WT = np.zeros(3)
         self.jacobian = np.zeros((6, 6))
         self.X_WP_matrix = np.eye(4)
-        self.R_WP = np.eye(3)
+        self.R_WP_rows = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
         self.entry = np.zeros(ENTRY_SIZE)
         self.entry_new = False  # entry was made at this tick (the state had another phase's)
         self.R_rd = np.eye(3)
         self.fingers = FingerKinematics()  # at q_act (this holder's own: one per context)
+        self.params = None
+
+    def __deepcopy__(self, memo):
+        # Drake clones a context's abstract values with deepcopy: keep the views a buffer's.
+        other = AbstractData()
+        other._buf[:] = self._buf
+        for name, _ in _BUS_LAYOUT:  # a vector replaced by a caller (tests): copied as it is
+            mine = getattr(self, name)
+            if mine.base is not self._buf:
+                setattr(other, name, copy.deepcopy(mine, memo))
+        for name, value in self.__dict__.items():
+            if name not in _BUS_NAMES:
+                setattr(other, name, copy.deepcopy(value, memo))
+        other.params = self.params  # read-only, the extractor's
+        return other
+
+    @property
+    def R_WP(self) -> np.ndarray:
+        return self.X_WP_matrix[0:3, 0:3]
+
+    @R_WP.setter
+    def R_WP(self, R) -> None:
+        R = np.asarray(R, dtype=float)
+        self.X_WP_matrix = self.X_WP_matrix.copy()
+        self.X_WP_matrix[0:3, 0:3] = R
+        self.R_WP_rows = R.tolist()
 
     @property
     def X_WP(self) -> RigidTransform:
@@ -213,6 +283,13 @@ class Abstraction(LeafSystem):
         self._mark = self.DeclareAbstractInputPort("mark_pose", Value(RigidTransform()))
         self._feature = self.DeclareAbstractInputPort("feature_point", Value(RigidTransform()))
 
+        # The tick's evaluations, bound once (a bound pybind method per call costs ~0.1 µs).
+        self._eval_arm_q, self._eval_arm_v = self._arm_q.Eval, self._arm_v.Eval
+        self._eval_finger_q, self._eval_finger_v = self._finger_q.Eval, self._finger_v.Eval
+        self._eval_pads, self._eval_pressure = self._pads.Eval, self._pressure.Eval
+        self._eval_camera, self._eval_q_cmd = self._camera.Eval, self._q_cmd.Eval
+        self._eval_params = self._params.EvalAbstract
+
         # (State group indices are kept as ints: pybind converts them faster than the index type.)
         self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
         #: The camera's remaining visual-feedback motion K_cam R_arm Δcam (world, 6) at the last
@@ -226,7 +303,7 @@ class Abstraction(LeafSystem):
             {self.all_input_ports_ticket(), self.xd_ticket()},
         )
         deps = {self._data.cache_entry().ticket()}
-        eval_data = self._data.EvalAbstract
+        eval_data = self._eval_data = self._data.EvalAbstract
 
         def vector_output(name, size, attr):
             def calc(context, output):
@@ -278,114 +355,131 @@ class Abstraction(LeafSystem):
         return self._model
 
     def _latch_entry(self, context, discrete_state) -> None:
-        d = self._data.EvalAbstract(context).get_value()
+        d = self._eval_data(context).get_value()
         if d.entry_new:  # this tick made the phase-entry record: keep it
             discrete_state.get_mutable_value(self._s_entry)[:] = d.entry
         if d.camera_valid[0] > 0.5:
             discrete_state.get_mutable_value(self._s_vfb)[:] = d.delta_x
 
     def _compute(self, context, value) -> None:
+        # Plain floats throughout (NumPy's per-call overhead dominates on 3-6 vectors); each
+        # input port is evaluated once; the bus's vectors are written at the end, at once.
         d = value.get_mutable_value()
-        p = self._params.EvalAbstract(context).get_value()
+        p = self._eval_params(context).get_value()
+        d.params = p
         model, fk = self._model, d.fingers
 
         # Kinematics: the palm by FK, the fingers in closed form, the phase's tool point.
-        model.set_arm_positions(self._arm_q.Eval(context))
+        model.set_arm_positions(self._eval_arm_q(context))
         M = model.palm_pose_matrix()
         d.X_WP_matrix = M
-        d.R_WP = M[0:3, 0:3]
         m0, m1, m2, _ = M.tolist()
         R = [m0[0:3], m1[0:3], m2[0:3]]
-        q_f = self._finger_q.Eval(context)
+        d.R_WP_rows = R
+        q_f = self._eval_finger_q(context)
         d.q_act = q_f  # this tick's own array (Eval returns a copy)
         fk.update(q_f.tolist())
-        if p.tool_kind == TOOL_CUP:
+        kind = p.tool_kind
+        if kind == TOOL_CUP:
             p_PT = fk.cup_lip(p.tool_finger, p.tool_cup)
-        elif p.tool_kind == TOOL_PINCH:
+        elif kind == TOOL_PINCH:
             p_PT = fk.pinch_centre(p.pinch_weights_list)
-        elif p.tool_kind == TOOL_CAMERA:
+        elif kind == TOOL_CAMERA:
             p_PT = _CAMERA_IN_P
         else:
-            p_PT = (0.0, 0.0, 0.0)
+            p_PT = _ZERO3
+        px, py, pz = p_PT
         d.p_PT[:] = p_PT
-        rx, ry, rz = _mul(R, p_PT)
-        p_WT = (m0[3] + rx, m1[3] + ry, m2[3] + rz)
-        d.p_WT[:] = p_WT
+        r0, r1, r2 = R
+        p_WT = (
+            m0[3] + (r0[0] * px + r0[1] * py + r0[2] * pz),
+            m1[3] + (r1[0] * px + r1[1] * py + r1[2] * pz),
+            m2[3] + (r2[0] * px + r2[1] * py + r2[2] * pz),
+        )
 
         # Pads: readings per cup (cups per finger: large = tip side, small = root side).
-        pads = self._pads.Eval(context).tolist()
-        t0, r0, t1, r1, t2, r2 = pads[0::3]  # push-in: (tip side, root side) per finger
-        tip_side, root_side = (t0, t1, t2), (r0, r1, r2)
-        per_finger = [t0 + r0, t1 + r1, t2 + r2]
+        pads = self._eval_pads(context).tolist()
+        t0, r0_, t1, r1_, t2, r2_ = pads[0::3]  # push-in: (tip side, root side) per finger
+        per_finger = (t0 + r0_, t1 + r1_, t2 + r2_)
         # f_hnd, eq. (6): ave over the pads of k_p n_i p_i, n = -x_F (into the pad); plus our
         # tangential extension from the cups' tilts (k_tilt = 0: eq. (6) exactly).
         k = self._k_p_mean
         nx, ny, nz = fk.pad_force_direction(per_finger)
-        if self._k_t_mean:
+        kt = self._k_t_mean
+        if kt:
             x0, x1, x2, x3, x4, x5 = pads[1::3]
             y0, y1, y2, y3, y4, y5 = pads[2::3]
-            tx = (x0 + x1, x2 + x3, x4 + x5)  # per finger: the sum of its cups' tilts
-            ty = (y0 + y1, y2 + y3, y4 + y5)
-            ax, ay, az = fk.pad_tangential_direction(tx, ty)
-            kt = self._k_t_mean
-            f_P = (k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az)
+            ax, ay, az = fk.pad_tangential_direction(
+                (x0 + x1, x2 + x3, x4 + x5), (y0 + y1, y2 + y3, y4 + y5)
+            )  # per finger: the sums of its cups' tilts
+            fx, fy, fz = k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az
         else:
-            f_P = (k * nx, k * ny, k * nz)
-        f_W = _mul(R, f_P)
+            fx, fy, fz = k * nx, k * ny, k * nz
+        f_W = (
+            r0[0] * fx + r0[1] * fy + r0[2] * fz,
+            r1[0] * fx + r1[1] * fy + r1[2] * fz,
+            r2[0] * fx + r2[1] * fy + r2[2] * fz,
+        )
 
         # The record of phase entry: latched in the state, or made now at the entry tick.
         entry = context.get_discrete_state(self._s_entry).get_value()
         e = entry.tolist()
-        d.entry_new = e[0] != p.key
-        if d.entry_new:
+        new = d.entry_new = e[0] != p.key
+        if new:
+            d.p_WT[:] = p_WT  # the record may refer to the tool pose now
             entry = self._entry_record(context, p, d, f_W)
             e = entry.tolist()
         if p.f_hnd_tare:
             t = e[_I_TARE : _I_TARE + 3]
-            d.f_hnd[0:3] = (f_W[0] - t[0], f_W[1] - t[1], f_W[2] - t[2])
+            f_hnd = (f_W[0] - t[0], f_W[1] - t[1], f_W[2] - t[2], 0.0, 0.0, 0.0)
         else:
-            d.f_hnd[0:3] = f_W
+            f_hnd = (*f_W, 0.0, 0.0, 0.0)
         if p.r_d_frame:
             d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
 
         # Δx, eq. (5).
-        self._pose_error(p, d, R, e, p_WT)
+        if p.reference == REF_NONE:
+            pose_error = _ZERO6
+        else:
+            w = _rotation_vector_of_difference(e, R)
+            pose_error = (e[10] - p_WT[0], e[11] - p_WT[1], e[12] - p_WT[2], w[0], w[1], w[2])
+        camera_valid = 0.0
         if p.i_VFB:
-            du_valid, du, dv, dyaw = self._camera.Eval(context).tolist()
-            valid = du_valid > 0.5
-            d.camera_valid[0] = 1.0 if valid else 0.0
+            du_valid, du, dv, dyaw = self._eval_camera(context).tolist()
             dcam = np.zeros(6)
-            if valid:
+            if du_valid > 0.5:
+                camera_valid = 1.0
                 # R_arm Δcam with Δcam = [du, dv, 0, 0, 0, dyaw] (camera axes = palm axes).
                 dcam[0:3] = _mul(R, (du, dv, 0.0))
                 dcam[3:6] = _mul(R, (0.0, 0.0, dyaw))
                 dcam = p.K_cam @ dcam
-            d.delta_x[:] = (1.0 - p.i_VFB) * d.pose_error + p.i_VFB * dcam
+            delta_x = ((1.0 - p.i_VFB) * np.array(pose_error) + p.i_VFB * dcam).tolist()
         else:
-            d.camera_valid[0] = 0.0
-            d.delta_x[:] = d.pose_error
+            delta_x = pose_error
 
-        # f_fng_i: finger i's pad push-in.
-        d.f_fng[:] = per_finger
         # Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, in phases that use it.
-        gate = self._k_hnd * abs(sum(tip_side) - sum(root_side)) / _NF
+        gate = self._k_hnd * abs((t0 + t1 + t2) - (r0_ + r1_ + r2_)) / _NF
         if gate > 0.0 and p.use_hand_integrals:
-            hdx = fk.h_dot_tip_error(self._q_cmd.Eval(context).tolist())
-            d.delta_f_fng[:] = (gate * hdx[0], gate * hdx[1], gate * hdx[2])
+            h0, h1, h2 = fk.h_dot_tip_error(self._eval_q_cmd(context).tolist())
+            delta_f_fng = (gate * h0, gate * h1, gate * h2)
         else:
-            d.delta_f_fng[:] = 0.0
+            delta_f_fng = _ZERO3
 
         # |v_arm| from the arm Jacobian at the tool point; |q̇_act|.
         J = model.point_jacobian(d.p_PT, out=d.jacobian)
-        vx, vy, vz, wx, wy, wz = (J @ self._arm_v.Eval(context)).tolist()
-        d.v_arm_norm[0] = math.sqrt(
-            vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz)
-        )
-        d.qdot_act_norm[0] = sum(map(abs, self._finger_v.Eval(context).tolist())) * (1.0 / _NJ)
+        vx, vy, vz, wx, wy, wz = J.dot(self._eval_arm_v(context)).tolist()
+        v_arm = math.sqrt(vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz))
+        qdot_norm = sum(map(abs, self._eval_finger_v(context).tolist())) * (1.0 / _NJ)
         if p.use_vacuum:
-            d.sealed[:] = self._pressure.Eval(context) >= self._vacuum
+            vacuum = self._vacuum
+            sealed = [1.0 if v >= vacuum else 0.0 for v in self._eval_pressure(context).tolist()]
         else:
-            d.sealed[:] = 0.0
+            sealed = _ZERO_CUPS
+        # The bus's vectors (layout: _BUS_LAYOUT); f_fng_i: finger i's pad push-in.
+        d._buf[:] = [
+            *delta_x, *pose_error, *f_hnd, *delta_f_fng, *per_finger, v_arm, qdot_norm, *sealed,
+            camera_valid, *p_WT,
+        ]  # fmt: skip
 
     def _entry_record(self, context, p, d, f_W) -> np.ndarray:
         """The phase-entry record (see :data:`ENTRY_SIZE`), read from the inputs now."""
@@ -481,14 +575,3 @@ class Abstraction(LeafSystem):
             return C
         R = RotationMatrix(e[_I_C : _I_C + 9].reshape(3, 3))
         return RigidTransform(R, e[_I_C + 9 : _I_C + 12])
-
-    def _pose_error(self, p, d, R, e, pw) -> None:
-        """ΔX of eq. (5) into d.pose_error, from the target in the phase-entry record.
-
-        ``R``: R_WP (nested lists); ``e``: the record (a list); ``pw``: p_WT."""
-        if p.reference == REF_NONE:
-            d.pose_error[:] = 0.0
-            return
-        R_t, p_t = [e[1:4], e[4:7], e[7:10]], e[10:13]
-        w = rotation_vector(_mul_t(R_t, R))
-        d.pose_error[:] = (p_t[0] - pw[0], p_t[1] - pw[1], p_t[2] - pw[2], w[0], w[1], w[2])

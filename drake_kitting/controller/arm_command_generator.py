@@ -40,6 +40,9 @@ class ArmCommandGenerator(LeafSystem):
         are read from it),
         qdot_cmd (6, rad/s, from the hand command generator),
         phase_start_time (1, s, from the goal judgement: t_entry of the speed ramp).
+        The phase parameters are read from the bus (``AbstractData.params``: the abstraction's
+        own phase_parameters input, the same extractor output): one evaluation less per tick;
+        the phase_parameters port is read only when the bus carries none (one built by hand).
     Output port:
         x_cmd (6): ``[v; ω]`` of the tool point, world frame [m/s, rad/s].
     """
@@ -51,17 +54,25 @@ class ArmCommandGenerator(LeafSystem):
         self._qdot_cmd = self.DeclareVectorInputPort("qdot_cmd", 2 * hg.NUM_FINGERS)
         self._t_entry = self.DeclareVectorInputPort("phase_start_time", 1)
         self._fingers = FingerKinematics()
+        self._eval_params, self._eval_data = self._params.EvalAbstract, self._data.EvalAbstract
+        self._eval_qdot_cmd = self._qdot_cmd.Eval
         self.DeclareVectorOutputPort("x_cmd", 6, self._calc)
 
     def _calc(self, context, output) -> None:
-        p = self._params.EvalAbstract(context).get_value()
-        d = self._data.EvalAbstract(context).get_value()
-        qdot_cmd = self._qdot_cmd.Eval(context) if p.use_hv else None
+        d = self._eval_data(context).get_value()
+        # The parameters the abstract data were computed with are this block's input too (both
+        # are the extractor's output): read them from the bus, saving an evaluation per tick.
+        p = d.params
+        if p is None:  # a bus built by hand (tests)
+            p = self._eval_params(context).get_value()
+        qdot_cmd = self._eval_qdot_cmd(context) if p.use_hv else None
         ramp_time = None
         if p.a_max > 0.0:
             ramp_time = context.get_time() - self._t_entry.Eval(context)[0]
         output.SetFromVector(
-            self._command(p, d.f_hnd, d.delta_x, d.fingers, d.R_WP, qdot_cmd, d.R_rd, ramp_time)
+            self._command(
+                p, d.f_hnd, d.delta_x, d.fingers, d.R_WP_rows, qdot_cmd, d.R_rd, ramp_time
+            )
         )
 
     def command(self, p, f_hnd, delta_x, fingers, R_WP, context=None, qdot_cmd=None, R_rd=None):

@@ -44,7 +44,9 @@ class HandCommandGenerator(LeafSystem):
     Input ports:
         phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
         abstraction: Δf_fng and f_fng are read from it, and q_act once, at initialisation, to
-        start the command where the fingers are).
+        start the command where the fingers are). The phase parameters are read from the bus
+        (``AbstractData.params``, the same extractor output; the phase_parameters port only
+        when the bus carries none, one built by hand).
     Output ports (from state):
         q_cmd (6, rad): finger joint targets, per finger (spread, flex).
         qdot_cmd (6, rad/s): the rate of q_cmd, for eq. (1)'s last term.
@@ -80,6 +82,7 @@ class HandCommandGenerator(LeafSystem):
         self.DeclareStateOutputPort("qdot_cmd", self._s_qdot)
         # The group indices as ints for the tick (pybind converts them faster than the index type).
         self._s_q, self._s_qdot, self._s_int = int(self._s_q), int(self._s_qdot), int(self._s_int)
+        self._eval_params, self._eval_data = self._params.EvalAbstract, self._data.EvalAbstract
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
 
@@ -91,18 +94,25 @@ class HandCommandGenerator(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         # The update's output starts as a copy of the state: read it, write it in place.
-        p = self._params.EvalAbstract(context).get_value()
-        x_arr = discrete_state.get_mutable_value(self._s_int)
-        q_arr = discrete_state.get_mutable_value(self._s_q)
+        d = self._eval_data(context).get_value()
+        # The parameters the abstract data were computed with are this block's input too (both
+        # are the extractor's output): read them from the bus, saving an evaluation per tick.
+        p = d.params
+        if p is None:  # a bus built by hand (tests)
+            p = self._eval_params(context).get_value()
+        get = discrete_state.get_mutable_value
+        x_arr = get(self._s_int)
+        q_arr = get(self._s_q)
         x = x_arr.tolist()
         q_prev = q_arr.tolist()
         if x[0] != p.key:  # phase entry: integrals from zero, q_d's ramp from the command
             x = [float(p.key), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *q_prev]
         base = x[7:13]
         goal = base if p.q_d_current else p.q_d_list
-        if not p.use_hand_integrals and base == q_prev and base == goal:
+        integrals = p.use_hand_integrals
+        if not integrals and base == q_prev and base == goal:
             # On q_d, nothing to integrate (the common case): q_cmd stays as it is.
-            discrete_state.get_mutable_value(self._s_qdot)[:] = 0.0
+            get(self._s_qdot)[:] = 0.0
             return
         if goal is not base and goal != base:  # the ramp of q_d: at most qdot_max per joint
             step = p.qdot_max * self._dt
@@ -114,17 +124,15 @@ class HandCommandGenerator(LeafSystem):
                     dq = -step
                 base[j] += dq
             x[7:13] = base
-        if p.use_hand_integrals:
-            d = self._data.EvalAbstract(context).get_value()
+        if integrals:
             target = self.integrate(p, x, d.delta_f_fng.tolist(), d.f_fng.tolist())
         else:
             target = base
         # Clamp into the joint limits (max then min: lo < hi); the rate from the last command.
         q_new = list(map(min, map(max, target, self._lower_list), self._upper_list))
-        qdot = list(map(mul, map(sub, q_new, q_prev), self._rates))
         x_arr[:] = x
         q_arr[:] = q_new
-        discrete_state.get_mutable_value(self._s_qdot)[:] = qdot
+        get(self._s_qdot)[:] = list(map(mul, map(sub, q_new, q_prev), self._rates))
 
     def integrate(self, p, x: list, delta_f_fng, f_fng) -> list:
         """One forward-Euler step of eq. (4)'s integrals → the unlimited eq.-(4) target.
@@ -137,15 +145,18 @@ class HandCommandGenerator(LeafSystem):
         for i in range(hg.NUM_FINGERS):
             i_df = x[1 + i] + dt * delta_f_fng[i]
             i_f = x[4 + i] + dt * (f_fng[i] - f_ref[i])
-            ja, jb = 2 * i, 2 * i + 1
+            ja = 2 * i
+            jb = ja + 1
             ta = x[7 + ja] - k_fd[ja] * i_df + k_ff[ja] * i_f
-            tb = x[7 + jb] - k_fd[jb] * i_df + k_ff[jb] * i_f
+            tb = x[8 + ja] - k_fd[jb] * i_df + k_ff[jb] * i_f
             if lo[ja] <= ta <= hi[ja] and lo[jb] <= tb <= hi[jb]:
-                x[1 + i], x[4 + i] = i_df, i_f
+                x[1 + i] = i_df
+                x[4 + i] = i_f
             else:  # conditional integration: this finger's integrals stay
                 ta = x[7 + ja] - k_fd[ja] * x[1 + i] + k_ff[ja] * x[4 + i]
-                tb = x[7 + jb] - k_fd[jb] * x[1 + i] + k_ff[jb] * x[4 + i]
-            target[ja], target[jb] = ta, tb
+                tb = x[8 + ja] - k_fd[jb] * x[1 + i] + k_ff[jb] * x[4 + i]
+            target[ja] = ta
+            target[jb] = tb
         return target
 
     def integrals(self, context) -> tuple[np.ndarray, np.ndarray]:

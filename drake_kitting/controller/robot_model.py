@@ -92,6 +92,7 @@ class RobotModel:
         self._kin_palm, self._kin_world = self._palm, self._world
         self._kin_cols = self._cols
         self._uses_twin = False
+        self._bind()
         twin = _make_arm_plant(plant, self.arm, self._palm)
         if twin is not None:
             twin_plant, twin_palm = twin
@@ -103,11 +104,20 @@ class RobotModel:
                 self._kin_context = twin_plant.CreateDefaultContext()
                 self._kin_world = twin_plant.world_frame()
                 self._kin_cols = slice(0, 6)
+                self._bind()
                 self._uses_twin = self._twin_agrees()
                 if not self._uses_twin:
                     self._kin_plant, self._kin_context = plant, self._context
                     self._kin_palm, self._kin_world = self._palm, self._world
                     self._kin_cols = self._cols
+        self._bind()
+
+    def _bind(self) -> None:
+        """Bind the per-tick calls of the kinematics plant once (~0.1 µs per call saved)."""
+        kin = self._kin_plant
+        self._set_kin_positions = kin.SetPositions
+        self._calc_relative_transform = kin.CalcRelativeTransform
+        self._calc_jacobian = kin.CalcJacobianSpatialVelocity
 
     def _set_twin(self, q) -> None:
         self._kin_plant.SetPositions(self._kin_context, q)
@@ -150,29 +160,26 @@ class RobotModel:
 
     def set_arm_positions(self, q) -> None:
         if self._uses_twin:
-            self._kin_plant.SetPositions(self._kin_context, q)
+            self._set_kin_positions(self._kin_context, q)
             self._synced = False
         else:
             self.plant.SetPositions(self._context, self.arm, q)
 
     def palm_pose(self) -> RigidTransform:
         """X_WP at the arm positions last set."""
-        return self._kin_plant.CalcRelativeTransform(
-            self._kin_context, self._kin_world, self._kin_palm
-        )
+        return self._calc_relative_transform(self._kin_context, self._kin_world, self._kin_palm)
 
     def palm_pose_matrix(self) -> np.ndarray:
         """X_WP as a 4x4 array (one call less than ``palm_pose`` + rotation + translation)."""
-        return self._kin_plant.CalcRelativeTransform(
+        return self._calc_relative_transform(
             self._kin_context, self._kin_world, self._kin_palm
         ).GetAsMatrix4()
 
     def point_jacobian(self, p_PT, out: np.ndarray | None = None) -> np.ndarray:
         """6x6 arm Jacobian of point T (fixed in the palm, at ``p_PT`` in P): rows
         ``[v_WT; ω_WP]`` in world, columns the arm joints; written into ``out`` if given."""
-        J = self._kin_plant.CalcJacobianSpatialVelocity(
-            self._kin_context, self._kV, self._kin_palm, p_PT, self._kin_world, self._kin_world
-        )
+        world = self._kin_world
+        J = self._calc_jacobian(self._kin_context, self._kV, self._kin_palm, p_PT, world, world)
         out = np.empty((6, 6)) if out is None else out
         cols = self._kin_cols
         out[0:3] = J[3:6, cols]

@@ -78,6 +78,7 @@ class TwistToJointRates(LeafSystem):
         index = self.DeclareDiscreteState(np.zeros(6))
         self.DeclareStateOutputPort("arm_joint_rate_command", index)
         self._s = int(index)  # an int: pybind converts it faster than the index type
+        self._eval_x_cmd, self._eval_data = self._x_cmd.Eval, self._data.EvalAbstract
         self.DeclarePeriodicDiscreteUpdateEvent(c.control_period, 0.0, self._update)
 
     def joint_rates(self, J: np.ndarray, x_cmd: np.ndarray) -> np.ndarray:
@@ -90,8 +91,8 @@ class TwistToJointRates(LeafSystem):
         return qdot
 
     def _update(self, context, discrete_state) -> None:
-        J = self._data.EvalAbstract(context).get_value().jacobian
-        discrete_state.set_value(self._s, self.joint_rates(J, self._x_cmd.Eval(context)))
+        J = self._eval_data(context).get_value().jacobian
+        discrete_state.set_value(self._s, self.joint_rates(J, self._eval_x_cmd(context)))
 
 
 class FingerTargets(Saturation):
