@@ -220,8 +220,8 @@ phases:
     tool_point: camera
     # Metres per pixel at 0.1 m (f = 156 px): 6.4e-4; the yaw's rad per rad.
     K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
-    K_xa: [15, 15, 0, 0, 0, 8]
-    eps_arm: 0.004
+    K_xa: [12, 12, 0, 0, 0, 4]
+    eps_arm: 0.005
     settle_time: 0.04
     min_duration: 0.05
     timeout: 2.0

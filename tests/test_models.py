@@ -523,25 +523,26 @@ def test_place_fixture_geometry_frames_and_mark():
         assert props.HasProperty("hydroelastic", "compliance_type")  # pads and parts: hydroelastic
         assert _friction(sg, g) == pytest.approx((0.3, 0.3))
 
-    # The mark: a black disc (r 5 mm) at guide_mark, standing proud of a white 30 mm patch.
-    discs, patches = [], []
+    # The mark: a black 24 x 6 mm bar (a point and a direction) along x at guide_mark, standing
+    # proud of a white 30 mm patch.
+    bars, patches = [], []
     for g in plant.GetVisualGeometriesForBody(body):
         shape = insp.GetShape(g)
         p = insp.GetPoseInFrame(g).translation()
         diffuse = insp.GetIllustrationProperties(g).GetProperty("phong", "diffuse")
         rgb = (diffuse.r(), diffuse.g(), diffuse.b())
-        if isinstance(shape, Cylinder):
-            discs.append((shape, p, rgb))
+        if isinstance(shape, Box) and shape.width() == pytest.approx(0.024):
+            bars.append((shape, p, rgb))
         elif isinstance(shape, Box) and shape.width() == pytest.approx(0.03):
             patches.append((shape, p, rgb))
-    ((disc, p_disc, rgb_disc),) = discs
+    ((disc, p_disc, rgb_disc),) = bars
     ((patch, p_patch, rgb_patch),) = patches
-    assert (disc.radius(), disc.length()) == pytest.approx((0.005, 0.0005))
+    assert (disc.width(), disc.depth(), disc.height()) == pytest.approx((0.024, 0.006, 0.0005))
     np.testing.assert_allclose(p_disc[:2], [0.060, 0.110], atol=1e-15)
-    np.testing.assert_allclose(p_disc[2] - disc.length() / 2, 0.0, atol=1e-15)  # on the plate
+    np.testing.assert_allclose(p_disc[2] - disc.height() / 2, 0.0, atol=1e-15)  # on the plate
     np.testing.assert_allclose(p_patch[:2], [0.060, 0.110], atol=1e-15)
     assert (patch.width(), patch.depth()) == pytest.approx((0.03, 0.03))
-    assert p_disc[2] + disc.length() / 2 > p_patch[2] + patch.height() / 2
+    assert p_disc[2] + disc.height() / 2 > p_patch[2] + patch.height() / 2
     assert max(rgb_disc) < 0.1 and min(rgb_patch) > 0.9
 
 
