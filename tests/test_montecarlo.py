@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from drake_kitting.kitting.montecarlo import POSE_ERROR_BOUNDS, SCALE_ERROR, draw, run_montecarlo
 
@@ -20,6 +21,21 @@ def test_draws_are_within_bounds_and_depend_only_on_seed_and_index():
     # They fill the box (not all near zero) and differ between trials.
     assert np.all(np.abs(pick).max(axis=0) > 0.8 * POSE_ERROR_BOUNDS)
     assert draw(7, 3) == draws[3] and draw(7, 3) != draw(8, 3)
+    cams = np.array([d.camera_scale for d in draws])
+    assert np.all(np.abs(cams - 1.0) <= SCALE_ERROR) and np.ptp(cams) > SCALE_ERROR
+
+
+def test_camera_scale_error_changes_the_true_cameras_focal_length_only():
+    """The trial's true camera has focal (1 + e) x nominal; the controller's K_cam is untouched."""
+    from drake_kitting.kitting.montecarlo import trial_spec
+    from drake_kitting.station.camera import camera_info
+    from drake_kitting.station.scenario import load_scenario
+
+    nominal = camera_info(load_scenario().camera)
+    d, spec = draw(5, 2), trial_spec("resin_part_1cm", 5, 2)
+    true = camera_info(spec.scenario.camera)
+    assert true.focal_y() == pytest.approx(nominal.focal_y() * d.camera_scale, rel=1e-12)
+    assert (true.width(), true.height()) == (nominal.width(), nominal.height())
 
 
 def test_same_seeds_give_identical_records_serially_and_in_a_process_pool():

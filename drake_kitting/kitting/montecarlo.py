@@ -5,19 +5,23 @@ Each trial draws, from its own seed (``numpy.random.SeedSequence([seed, k])``):
 * given-pose errors, uniform within ±10 mm (x, y), ±3 mm (z) and ±1.5° (roll, pitch, yaw), for
   the pick and the place independently;
 * pad-sensor scale errors, uniform within ±30 % per cup for push-in and for tilt (the paper's
-  claim that the sensors need no precise calibration, DESIGN §2.1); sensor noise stays on.
+  claim that the sensors need no precise calibration, DESIGN §2.1); sensor noise stays on;
+* a camera scale error, uniform within ±30 %: the true palm camera's focal length is the
+  nominal one times (1 + e) (its field of view changes accordingly), while the phases' K_cam
+  (eq. 5's pixel → metre factors) stay those of the nominal camera. The controller's
+  pixel-to-metre belief is off by that much; the visual feedback drives Δcam to zero anyway.
 
 The same seed gives the same trial whatever the executor: a trial's draw depends only on its
 ``(seed, k)``, and the simulation is deterministic. Executors: in this process (``workers=1``), a
 local process pool (``workers`` > 1), or a Dask distributed cluster (``scheduler=ADDRESS``: every
 worker needs this package installed and, for part or scenario *files*, the same paths). The
-records come back in job order whichever runs them. Not yet here: camera scale errors, fault
-injection (the rest of issue 5).
+records come back in job order whichever runs them.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -45,6 +49,8 @@ class Draw:
     place_error: list[float]
     push_scale: list[float]
     tilt_scale: list[float]
+    #: True focal length / nominal (drawn last: the earlier draws are those of before).
+    camera_scale: float = 1.0
 
 
 def draw(seed: int, k: int) -> Draw:
@@ -56,6 +62,15 @@ def draw(seed: int, k: int) -> Draw:
         place_error=list(rng.uniform(-b, b)),
         push_scale=list(1.0 + rng.uniform(-SCALE_ERROR, SCALE_ERROR, 6)),
         tilt_scale=list(1.0 + rng.uniform(-SCALE_ERROR, SCALE_ERROR, 6)),
+        camera_scale=float(1.0 + rng.uniform(-SCALE_ERROR, SCALE_ERROR)),
+    )
+
+
+def scaled_camera(camera, scale: float):
+    """``camera`` with its focal length times ``scale``: fov_y = 2 atan(tan(fov_y / 2) / scale)."""
+    half = math.radians(camera.fov_y_deg) / 2.0
+    return dataclasses.replace(
+        camera, fov_y_deg=math.degrees(2.0 * math.atan(math.tan(half) / scale))
     )
 
 
@@ -70,7 +85,7 @@ def trial_spec(part: str, seed: int, k: int, scenario: Scenario | None = None) -
         seed=seed * 100003 + k,
         pick_error=d.pick_error,
         place_error=d.place_error,
-        scenario=s.replace(pad_sensor=pad),
+        scenario=s.replace(pad_sensor=pad, camera=scaled_camera(s.camera, d.camera_scale)),
     )
 
 
