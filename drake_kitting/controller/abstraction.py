@@ -469,7 +469,8 @@ class Abstraction(LeafSystem):
         J = model.point_jacobian(d.p_PT, out=d.jacobian)
         vx, vy, vz, wx, wy, wz = J.dot(self._eval_arm_v(context)).tolist()
         v_arm = math.sqrt(vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz))
-        qdot_norm = sum(map(abs, self._eval_finger_v(context).tolist())) * (1.0 / _NJ)
+        u0, u1, u2, u3, u4, u5 = self._eval_finger_v(context).tolist()
+        qdot_norm = (abs(u0) + abs(u1) + abs(u2) + abs(u3) + abs(u4) + abs(u5)) * (1.0 / _NJ)
         if p.use_vacuum:
             vacuum = self._vacuum
             sealed = [1.0 if v >= vacuum else 0.0 for v in self._eval_pressure(context).tolist()]

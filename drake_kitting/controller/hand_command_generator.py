@@ -27,8 +27,6 @@ Choices where the paper is silent (documented, tested):
   ``qdot_cmd`` = (q_cmd[k] − q_cmd[k−1]) / dt.
 """
 
-from operator import mul, sub
-
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -36,6 +34,24 @@ from pydrake.systems.framework import LeafSystem
 from drake_kitting.station import hand_geometry as hg
 
 _NJ = hg.NUM_FINGERS * hg.FINGER_JOINTS_PER_FINGER
+
+
+def _clamp(v, lo, hi) -> list:
+    """``[min(max(v_j, lo_j), hi_j)]`` for six joints, unrolled (the builtins' choices, NaN
+    included, at a tenth of their cost)."""
+    v0, v1, v2, v3, v4, v5 = v
+    l0, l1, l2, l3, l4, l5 = lo
+    h0, h1, h2, h3, h4, h5 = hi
+    m0 = l0 if l0 > v0 else v0
+    m1 = l1 if l1 > v1 else v1
+    m2 = l2 if l2 > v2 else v2
+    m3 = l3 if l3 > v3 else v3
+    m4 = l4 if l4 > v4 else v4
+    m5 = l5 if l5 > v5 else v5
+    return [
+        h0 if h0 < m0 else m0, h1 if h1 < m1 else m1, h2 if h2 < m2 else m2,
+        h3 if h3 < m3 else m3, h4 if h4 < m4 else m4, h5 if h5 < m5 else m5,
+    ]  # fmt: skip
 
 
 class HandCommandGenerator(LeafSystem):
@@ -70,7 +86,6 @@ class HandCommandGenerator(LeafSystem):
         )
         self._lower_list = self._lower.tolist()
         self._upper_list = self._upper.tolist()
-        self._rates = (self._rate,) * _NJ
         q0 = np.zeros(_NJ) if initial_q is None else np.asarray(initial_q, dtype=float)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
@@ -129,10 +144,16 @@ class HandCommandGenerator(LeafSystem):
         else:
             target = base
         # Clamp into the joint limits (max then min: lo < hi); the rate from the last command.
-        q_new = list(map(min, map(max, target, self._lower_list), self._upper_list))
+        q_new = _clamp(target, self._lower_list, self._upper_list)
         x_arr[:] = x
         q_arr[:] = q_new
-        get(self._s_qdot)[:] = list(map(mul, map(sub, q_new, q_prev), self._rates))
+        rate = self._rate
+        a0, a1, a2, a3, a4, a5 = q_new
+        b0, b1, b2, b3, b4, b5 = q_prev
+        get(self._s_qdot)[:] = [
+            (a0 - b0) * rate, (a1 - b1) * rate, (a2 - b2) * rate,
+            (a3 - b3) * rate, (a4 - b4) * rate, (a5 - b5) * rate,
+        ]  # fmt: skip
 
     def integrate(self, p, x: list, delta_f_fng, f_fng) -> list:
         """One forward-Euler step of eq. (4)'s integrals → the unlimited eq.-(4) target.

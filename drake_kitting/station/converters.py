@@ -10,8 +10,6 @@
 Twists are ``[v; ω]`` (linear first), world frame, as everywhere in the abstract layer.
 """
 
-from operator import mul
-
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -84,8 +82,13 @@ class TwistToJointRates(LeafSystem):
     def joint_rates(self, J: np.ndarray, x_cmd: np.ndarray) -> np.ndarray:
         """The conversion itself: DLS, then uniform scaling into the joint speed limits."""
         qdot = dls_joint_rates(J, x_cmd, self._damping, self._w0)
-        inv = self._inv_v_max_list
-        ratio = max(map(mul, map(abs, qdot.tolist()), inv))
+        # ratio = max_j |q̇_j| / q̇_max_j, unrolled (the builtins cost ~10x more on six floats).
+        q0, q1, q2, q3, q4, q5 = qdot.tolist()
+        i0, i1, i2, i3, i4, i5 = self._inv_v_max_list
+        ratio = abs(q0) * i0
+        for r in (abs(q1) * i1, abs(q2) * i2, abs(q3) * i3, abs(q4) * i4, abs(q5) * i5):
+            if r > ratio:  # max(): the first of equal values, NaN as max() treats it
+                ratio = r
         if ratio > 1.0:
             qdot /= ratio
         return qdot
