@@ -46,7 +46,7 @@ RIM_POINTS = 6
 #: Pressures below this [kPa] count as vented (the cup is skipped).
 _P_EPS = 1e-3
 #: Seal factors and object indices of an idle hand (every cup released).
-_IDLE = np.concatenate([np.zeros(6), -np.ones(6)])
+_IDLE = np.concatenate([np.zeros(hg.NUM_CUPS), -np.ones(hg.NUM_CUPS)])
 _ZERO3 = np.zeros(3)
 
 
