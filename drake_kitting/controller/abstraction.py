@@ -422,7 +422,7 @@ class Abstraction(LeafSystem):
         )
 
         # The record of phase entry: latched in the state, or made now at the entry tick.
-        entry = context.get_discrete_state(self._s_entry).get_value()
+        entry = context.get_discrete_state(self._s_entry).value()
         e = entry.tolist()
         new = d.entry_new = e[0] != p.key
         if new:

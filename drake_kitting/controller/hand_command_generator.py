@@ -159,26 +159,41 @@ class HandCommandGenerator(LeafSystem):
         """One forward-Euler step of eq. (4)'s integrals → the unlimited eq.-(4) target.
 
         ``x`` = [key, ∫Δf_fng (3), ∫(f_fng − f_ref) (3), q_d's ramp (6)], updated in place.
-        A finger whose target would leave the joint limits keeps its integrals (anti-windup)."""
-        dt, lo, hi = self._dt, self._lower_list, self._upper_list
-        k_fd, k_ff, f_ref = p.k_fd_list, p.k_ff_list, p.f_fng_ref_list
-        target = [0.0] * _NJ
-        for i in range(hg.NUM_FINGERS):
-            i_df = x[1 + i] + dt * delta_f_fng[i]
-            i_f = x[4 + i] + dt * (f_fng[i] - f_ref[i])
-            ja = 2 * i
-            jb = ja + 1
-            ta = x[7 + ja] - k_fd[ja] * i_df + k_ff[ja] * i_f
-            tb = x[8 + ja] - k_fd[jb] * i_df + k_ff[jb] * i_f
-            if lo[ja] <= ta <= hi[ja] and lo[jb] <= tb <= hi[jb]:
-                x[1 + i] = i_df
-                x[4 + i] = i_f
-            else:  # conditional integration: this finger's integrals stay
-                ta = x[7 + ja] - k_fd[ja] * x[1 + i] + k_ff[ja] * x[4 + i]
-                tb = x[8 + ja] - k_fd[jb] * x[1 + i] + k_ff[jb] * x[4 + i]
-            target[ja] = ta
-            target[jb] = tb
-        return target
+        A finger whose target would leave the joint limits keeps its integrals (anti-windup).
+        Unrolled over the three fingers (finger i: joints a = 2i (spread), b = 2i + 1 (flex)).
+        """
+        dt = self._dt
+        _, i_d0, i_d1, i_d2, i_f0, i_f1, i_f2, q0, q1, q2, q3, q4, q5 = x
+        e0, e1, e2 = delta_f_fng
+        f0, f1, f2 = f_fng
+        r0, r1, r2 = p.f_fng_ref_list
+        d0, d1, d2, d3, d4, d5 = p.k_fd_list
+        k0, k1, k2, k3, k4, k5 = p.k_ff_list
+        l0, l1, l2, l3, l4, l5 = self._lower_list
+        h0, h1, h2, h3, h4, h5 = self._upper_list
+        # Finger 0.
+        n_d, n_f = i_d0 + dt * e0, i_f0 + dt * (f0 - r0)
+        ta, tb = q0 - d0 * n_d + k0 * n_f, q1 - d1 * n_d + k1 * n_f
+        if l0 <= ta <= h0 and l1 <= tb <= h1:
+            i_d0, i_f0 = n_d, n_f
+        else:  # conditional integration: this finger's integrals stay
+            ta, tb = q0 - d0 * i_d0 + k0 * i_f0, q1 - d1 * i_d0 + k1 * i_f0
+        # Finger 1.
+        n_d, n_f = i_d1 + dt * e1, i_f1 + dt * (f1 - r1)
+        tc, td = q2 - d2 * n_d + k2 * n_f, q3 - d3 * n_d + k3 * n_f
+        if l2 <= tc <= h2 and l3 <= td <= h3:
+            i_d1, i_f1 = n_d, n_f
+        else:
+            tc, td = q2 - d2 * i_d1 + k2 * i_f1, q3 - d3 * i_d1 + k3 * i_f1
+        # Finger 2.
+        n_d, n_f = i_d2 + dt * e2, i_f2 + dt * (f2 - r2)
+        te, tf = q4 - d4 * n_d + k4 * n_f, q5 - d5 * n_d + k5 * n_f
+        if l4 <= te <= h4 and l5 <= tf <= h5:
+            i_d2, i_f2 = n_d, n_f
+        else:
+            te, tf = q4 - d4 * i_d2 + k4 * i_f2, q5 - d5 * i_d2 + k5 * i_f2
+        x[1:7] = i_d0, i_d1, i_d2, i_f0, i_f1, i_f2
+        return [ta, tb, tc, td, te, tf]
 
     def integrals(self, context) -> tuple[np.ndarray, np.ndarray]:
         """(∫Δf_fng dt, ∫(f_fng − f_fng_ref) dt) of the current phase, per finger (tests, logs)."""

@@ -181,7 +181,11 @@ class RobotModel:
         world = self._kin_world
         J = self._calc_jacobian(self._kin_context, self._kV, self._kin_palm, p_PT, world, world)
         out = np.empty((6, 6)) if out is None else out
-        cols = self._kin_cols
-        out[0:3] = J[3:6, cols]
-        out[3:6] = J[0:3, cols]
+        if self._uses_twin:  # the twin's columns are the arm's
+            out[0:3] = J[3:6]
+            out[3:6] = J[0:3]
+        else:
+            cols = self._kin_cols
+            out[0:3] = J[3:6, cols]
+            out[3:6] = J[0:3, cols]
         return out
