@@ -13,6 +13,10 @@ tick is what a real controller does every control period:
 
 Each tick advances the time and the state, so every cache is recomputed as in a run (except
 what genuinely did not change: the phase parameters between phase changes).
+The figures are conservative: each tick is its own ``AdvanceTo``, and the Simulator redetermines
+the witness functions at the end of every ``AdvanceTo`` (about 1 µs per Python LeafSystem, ~9 µs
+per tick here), which a run advancing 50 ms per call (``kitting/trial.py``) pays once per 50
+ticks; measured per step inside one ``AdvanceTo``, the every-term tick is ~10 µs shorter.
 Run ``python -m drake_kitting.controller.bench_tick`` for the figures (JSON on stdout).
 """
 
