@@ -97,6 +97,7 @@ def _part_arg(value: str, option: str = "--part"):
 
 
 def _scenario_arg(value, option: str = "--scenario"):
+    from drake_kitting.station.faults import validate_faults
     from drake_kitting.station.scenario import load_scenario
 
     if value is None:
@@ -107,7 +108,25 @@ def _scenario_arg(value, option: str = "--scenario"):
     # Not (yet) checked by the scenario schema; numpy's SeedSequence rejects it mid-build.
     if not 0 <= scenario.seed <= SEED_MAX:
         raise InputError(value, "seed", f"must be within 0..{SEED_MAX}, got {scenario.seed}")
+    validate_faults(scenario.faults, value, "faults")
     return scenario
+
+
+def _fault_args(values) -> list:
+    """``--fault KIND[:key=value,...]`` options → fault specs (``station/faults.py``)."""
+    from drake_kitting.station.faults import parse_fault_option
+
+    return [parse_fault_option(v, CMDLINE, f"--fault[{k}]") for k, v in enumerate(values or [])]
+
+
+def _check_fault_phases(faults, scenario, scenario_path, task) -> None:
+    """Every ``on_phase`` must name a phase of the trial's task."""
+    from drake_kitting.station.faults import validate_faults
+
+    names = task.phase_names
+    validate_faults(faults, CMDLINE, "--fault", names)
+    if scenario is not None:
+        validate_faults(scenario.faults, scenario_path, "faults", names)
 
 
 def _task_arg(value, option: str = "--task"):
@@ -125,20 +144,25 @@ def _write_json(path, records) -> None:
 
 
 def _cmd_run(args) -> int:
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
+    from drake_kitting.controller.phases import load_task
+    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
 
     # Every input is checked before anything is built or simulated.
-    _part_arg(args.part)
-    _task_arg(args.task)
+    part = _part_arg(args.part)
+    task = _task_arg(args.task) or load_task(task_path(part.grasp_method))
     for path, option in ((args.html, "--html"), (args.plot, "--plot"), (args.json, "--json")):
         _out_path(path, option)
+    faults = _fault_args(args.fault)
+    scenario = _scenario_arg(args.scenario)
+    _check_fault_phases(faults, scenario, args.scenario, task)
     spec = TrialSpec(
         part=args.part,
         seed=_seed(args.seed),
         pick_error=_six(args.pick_error, "--pick-error"),
         place_error=_six(args.place_error, "--place-error"),
-        scenario=_scenario_arg(args.scenario),
+        scenario=scenario,
         task=args.task,
+        faults=faults,
     )
     meshcat = None
     if args.meshcat or args.html:
@@ -169,6 +193,12 @@ def _cmd_run(args) -> int:
         f"{record.place_error_mm:.2f} mm, {record.place_angle_error_deg:.2f} deg "
         f"(wall {record.wall_time_s:.1f} s)"
     )
+    for f in record.faults:
+        t = f["triggered_at_s"]
+        when = f"triggered at {t:.3f} s" if t is not None else "never triggered"
+        print(f"  fault {f['kind']}: {when}")
+    if record.failure_time_s is not None:
+        print(f"  failed at {record.failure_time_s:.3f} s in phase {record.failure_phase}")
     for p in record.phases:
         end = f"{p['t_end']:.3f}" if p["t_end"] is not None else "-"
         print(f"  {p['name']:<28} {p['t_start']:7.3f} → {end}")
@@ -337,6 +367,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--task", default=None, help="task file (default: the part's grasp method's)")
     r.add_argument(
         "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
+    )
+    r.add_argument(
+        "--fault",
+        action="append",
+        default=[],
+        metavar="KIND[:KEY=VALUE,...]",
+        help="inject a fault (repeatable): vacuum_loss, camera_blackout, no_feature, "
+        "stuck_finger, part_missing, blocked_guide; keys at=S, on_phase=NAME, cups=A+B, "
+        "finger=N, part=NAME, offset=X+Y+Z (station/faults.py)",
     )
     r.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     r.add_argument("--html", default=None, help="write a self-contained Meshcat replay")

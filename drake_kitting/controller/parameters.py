@@ -23,14 +23,24 @@ from drake_kitting.station import hand_geometry as hg
 
 # Goal judgement's status codes (``status`` port, entry 0).
 RUNNING, DONE, FAILED = 0, 1, 2
-# Failure reasons (``status`` port, entry 1).
+# Failure reasons (``status`` port, entry 1); the goal judgement's docstring says when each is
+# given. The phase it happened in is the goal judgement's ``phase_id`` (kept at the failed phase).
 REASON_NONE, REASON_TIMEOUT, REASON_VACUUM_LOST, REASON_NO_CAMERA_FEATURE = 0, 1, 2, 3
+REASON_NO_SEAL, REASON_BELOW_TARGET, REASON_ABOVE_TARGET = 4, 5, 6
+#: Finger i (0-based) short of its target: REASON_FINGER_STUCK + i; no grip force on finger i:
+#: REASON_NO_GRIP + i.
+REASON_FINGER_STUCK, REASON_NO_GRIP = 7, 10
 STATUS_NAMES = {RUNNING: "running", DONE: "done", FAILED: "failed"}
 REASON_NAMES = {
     REASON_NONE: "none",
     REASON_TIMEOUT: "timeout",
     REASON_VACUUM_LOST: "vacuum_lost",
     REASON_NO_CAMERA_FEATURE: "no_camera_feature",
+    REASON_NO_SEAL: "no_seal",
+    REASON_BELOW_TARGET: "below_target",
+    REASON_ABOVE_TARGET: "above_target",
+    **{REASON_FINGER_STUCK + i: f"finger_{i + 1}_stuck" for i in range(hg.NUM_FINGERS)},
+    **{REASON_NO_GRIP + i: f"finger_{i + 1}_no_grip" for i in range(hg.NUM_FINGERS)},
 }
 
 # Reference codes of ΔX (eq. 5).

@@ -5,6 +5,12 @@ The upper system gives the pick pose (the part's pose on the conveyor) and the p
 part's seat in the fixture's guide) with errors; the controller never sees the truth. The cycle
 ends when the task's last phase ends (release done), fails or times out; the part is then left to
 settle and scored against its true seat (``scoring.py``).
+
+Faults (issue 5, ``station/faults.py``): the scenario's ``faults`` and the spec's. Scene faults
+change the true world only (the given poses come from the world without them); signal faults
+insert a ``fault_injector`` between the controller and the station (without faults the diagram
+is exactly as before). A failed trial's ``failure_reason`` names the detection and the phase
+(``goal_judgement.describe_failure``), e.g. "part lost in phase lift_large_cup (vacuum lost)".
 """
 
 from __future__ import annotations
@@ -22,7 +28,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
 from drake_kitting.config.part import PartSpec, grasp_pose_in_part, load_part
-from drake_kitting.controller.diagram import build_controller, connect_to_station
+from drake_kitting.controller.diagram import (
+    RAW_INPUTS,
+    RAW_OUTPUTS,
+    build_controller,
+    connect_to_station,
+)
+from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
 from drake_kitting.controller.phases import load_task
 from drake_kitting.kitting.scoring import (
@@ -35,6 +47,13 @@ from drake_kitting.kitting.scoring import (
 from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
 from drake_kitting.paths import PHASES_DIR
 from drake_kitting.station.build import make_station
+from drake_kitting.station.faults import (
+    SCENE_FAULTS,
+    FaultInjector,
+    FaultSpec,
+    apply_scene_faults,
+    validate_faults,
+)
 from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec
 
@@ -67,6 +86,8 @@ class TrialSpec:
     time_limit: float = 10.0
     #: Build the palm camera (False: no renderer; vision phases then see "no feature").
     camera: bool = True
+    #: Injected faults, besides the scenario's (``station/faults.py``).
+    faults: list[FaultSpec] = field(default_factory=list)
 
 
 @dataclass
@@ -83,6 +104,11 @@ class TrialRecord:
     place_error_mm: float | None
     place_angle_error_deg: float | None
     phases: list[dict]
+    #: The phase the task failed in, and when [s] (None: it did not fail).
+    failure_phase: str | None = None
+    failure_time_s: float | None = None
+    #: The injected faults: their fields and ``triggered_at_s`` (None: never triggered).
+    faults: list[dict] = field(default_factory=list)
     wall_time_s: float = 0.0
 
     def as_json(self) -> dict:
@@ -105,6 +131,9 @@ class Trial:
     logs: dict
     given_pick: RigidTransform
     given_place: RigidTransform
+    #: The signal faults' injector (None without signal faults), and every fault of the trial.
+    injector: object = None
+    faults: list = field(default_factory=list)
 
     @property
     def context(self):
@@ -141,10 +170,32 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     part = load_part(spec.part)
     task = load_task(spec.task or task_path(part.grasp_method))
     scenario = _scenario_for(spec, part)
-    station = make_station(scenario, meshcat=meshcat, camera=spec.camera)
+    names = task.phase_names
+    faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(
+        spec.faults, "<trial spec>", "faults", names
+    )
+    truth = scenario  # the world with the scene faults; the given poses come from `scenario`
+    if any(f.kind in SCENE_FAULTS for f in faults):
+        truth = apply_scene_faults(scenario, faults, true_seat_pose)
+    station = make_station(truth, meshcat=meshcat, camera=spec.camera)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
     controller = build_controller(builder, task, initial_finger_position=None)
+    injector = None
+    signal_faults = [f for f in faults if f.kind not in SCENE_FAULTS]
+    if signal_faults:
+        kinds = {f.kind for f in signal_faults}
+        size = (scenario.camera.width, scenario.camera.height)
+        injector = builder.AddSystem(
+            FaultInjector(
+                signal_faults,
+                names,
+                controller.config.control_period,
+                camera_image_size=size if spec.camera and "camera_blackout" in kinds else None,
+                camera_features=spec.camera and "no_feature" in kinds,
+            )
+        )
+        injector.set_name("fault_injector")
     # The part's taught feature (kitting/teach.py), at the height of the task's view phase.
     X_PF = grasp_pose_in_part(part)
     part_feature = feature_spec(part)
@@ -168,9 +219,9 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
             CameraFeatureExtractor([mark, part_feature], rate_hz=scenario.camera.rate_hz)
         )
         features.set_name("camera_feature_extractor")
-        connect_to_station(builder, controller, station.diagram, features)
+        _connect(builder, controller, station.diagram, features, injector)
     else:
-        connect_to_station(builder, controller, station.diagram)
+        _connect(builder, controller, station.diagram, None, injector)
         blind = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
         blind.set_name("no_camera")
         builder.Connect(blind.get_output_port(), controller.diagram.GetInputPort("camera_features"))
@@ -207,8 +258,59 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     diagram.set_name("kitting_cell")
     simulator = Simulator(diagram)
     return Trial(
-        spec, part, scenario, station, controller, diagram, simulator, logs, given_pick, given_place
+        spec,
+        part,
+        truth,
+        station,
+        controller,
+        diagram,
+        simulator,
+        logs,
+        given_pick,
+        given_place,
+        injector,
+        faults,
     )
+
+
+def _connect(builder, controller, station, features, injector) -> None:
+    """``connect_to_station``, with the fault injector (if any) between controller and station
+    (suction and finger commands), camera and feature extractor (image), extractor and
+    controller (features)."""
+    if injector is None:
+        connect_to_station(builder, controller, station, features)
+        return
+    c = controller.diagram
+    for name in RAW_INPUTS:
+        builder.Connect(station.GetOutputPort(name), c.GetInputPort(name))
+    builder.Connect(c.GetOutputPort("phase_id"), injector.GetInputPort("phase_id"))
+    builder.Connect(
+        station.GetOutputPort("finger_position"), injector.GetInputPort("finger_position")
+    )
+
+    def through(source, name, sink):
+        """source → (injector ``name``_in → ``name``, if it has one) → sink."""
+        if injector.HasInputPort(f"{name}_in"):
+            builder.Connect(source, injector.GetInputPort(f"{name}_in"))
+            source = injector.GetOutputPort(name)
+        builder.Connect(source, sink)
+
+    for name in RAW_OUTPUTS:
+        if station.HasInputPort(name):
+            through(c.GetOutputPort(name), name, station.GetInputPort(name))
+    if features is not None:
+        through(
+            features.GetOutputPort("camera_features"),
+            "camera_features",
+            c.GetInputPort("camera_features"),
+        )
+        builder.Connect(c.GetOutputPort("camera_enable"), features.GetInputPort("enable"))
+        if station.HasOutputPort("camera_image"):
+            through(
+                station.GetOutputPort("camera_image"),
+                "camera_image",
+                features.GetInputPort("color_image"),
+            )
 
 
 def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial | None = None):
@@ -221,17 +323,29 @@ def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial 
     t0 = time.perf_counter()
     status = RUNNING
     reason = "none"
+    failure_phase = None
     step = 0.05
     while ctx.get_time() < spec.time_limit:
         sim.AdvanceTo(ctx.get_time() + step)
         st = np.asarray(c.output("status", ctx))
         status = int(st[0])
         if status != RUNNING:
-            reason = REASON_NAMES.get(int(st[1]), str(int(st[1])))
+            k = int(c.output("phase_id", ctx)[0])
+            if status == FAILED:
+                failure_phase = c.task.phase_names[k]
+                params = c.phase_parameter_extractor.parameters(k)
+                reason = describe_failure(int(st[1]), params)
+            else:
+                reason = REASON_NAMES.get(int(st[1]), str(int(st[1])))
             break
     end_time = float(c.output("task_end_time", ctx)[0])
     if status == RUNNING:
-        status, reason = FAILED, "time_limit"
+        failure_phase = c.task.phase_names[int(c.output("phase_id", ctx)[0])]
+        status, reason = FAILED, f"time limit reached in phase {failure_phase}"
+    triggered = [0.0 if f.kind in SCENE_FAULTS else None for f in trial.faults]
+    if trial.injector is not None:
+        times = iter(trial.injector.trigger_times(trial.injector.GetMyContextFromRoot(ctx)))
+        triggered = [t if t is not None else next(times) for t in triggered]
     sim.AdvanceTo(ctx.get_time() + SETTLE_TIME)
     wall = time.perf_counter() - t0
 
@@ -258,6 +372,14 @@ def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial 
         place_error_mm=err_mm,
         place_angle_error_deg=err_deg,
         phases=phases,
+        failure_phase=failure_phase if status == FAILED else None,
+        failure_time_s=(end_time if end_time >= 0 else float(ctx.get_time()))
+        if status == FAILED
+        else None,
+        faults=[
+            {**f.as_json(), "triggered_at_s": t}
+            for f, t in zip(trial.faults, triggered, strict=True)
+        ],
         wall_time_s=wall,
     )
     return record, trial
