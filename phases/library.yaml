@@ -154,9 +154,12 @@ phases:
     reference: place
     tool_point: finger_3_cup_large
     r_d_frame: place
-    r_d: [-0.04, -0.04, -0.005, 0, 0, 0]
+    # A light press (2 mm/s against K_fh 0.05) and a firm push (0.04 against 0.5): pressed at
+    # 5 mm/s and pushed against 0.8 the case stalled on the floor's friction up to 1.4 mm short
+    # of a wall (Experiment 2, 5 seeds: 0.6-1.4 mm before, 0.14-0.18 mm after).
+    r_d: [-0.04, -0.04, -0.002, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
-    K_fh: [0.8, 0.8, 0.05, 0, 0, 0]
+    K_fh: [0.5, 0.5, 0.05, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
