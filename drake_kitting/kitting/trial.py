@@ -16,6 +16,7 @@ is exactly as before). A failed trial's ``failure_reason`` names the detection a
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,7 +56,7 @@ from drake_kitting.station.faults import (
     validate_faults,
 )
 from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
-from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec
+from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec, wrap_half_pi
 
 #: Signals logged for the plots (controller outputs), and the logging period [s].
 LOGGED = ("delta_x", "f_hnd", "f_fng", "delta_f_fng", "v_arm_norm", "qdot_act_norm", "phase_id")
@@ -157,6 +158,14 @@ def _true_mark_pose(station) -> RigidTransform:
     return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
 
 
+def _mark_view_yaw(task, part: PartSpec) -> float:
+    """The camera's turn about the mark's vertical in the task's mark phases [rad]."""
+    for _, phase in task.phases:
+        if phase.reference == "mark":
+            return math.radians(part.grasp_yaw_deg) if phase.mark_grasp_yaw else 0.0
+    return 0.0
+
+
 def _pick_view_height(task) -> float | None:
     """The camera's stand-off in the task's first ``pick_view`` phase [m], or None."""
     for _, phase in task.phases:
@@ -206,12 +215,17 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
         part_feature.reference_yaw = taught.yaw
     if spec.camera:
         centre = list(optical_centre(scenario.camera))
+        # The guide mark: a black bar along the fixture's x (models/scene/place_fixture.sdf).
+        # Seen by a camera turned by ψ about the mark's vertical and looking down (R_M Rz(ψ)
+        # Rx(π)), the bar lies at image angle +ψ: ψ = the grasp yaw where the task's mark
+        # phases view it turned (``mark_grasp_yaw``), else 0.
         mark = FeatureSpec(
             kind="dark_blob",
             tolerance=60.0,
             min_area_px=20.0,
             max_area_px=5000.0,
             reference_px=centre,
+            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part)),
         )
         part_feature.reference_px = centre
         # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
