@@ -93,7 +93,15 @@ def _fixed_inputs(controller, context) -> None:
     pick = RigidTransform(RollPitchYaw(0.0, 0.0, 0.3), [0.5, -0.25, 0.02])
     place = RigidTransform(RollPitchYaw(0.0, 0.0, -0.2), [0.45, 0.2, 0.03])
     grasp = RigidTransform(RollPitchYaw(np.pi, 0.0, 0.0), [0.0, 0.0, 0.01])
-    for name, X in (("pick_pose", pick), ("place_pose", place), ("grasp_point", grasp)):
+    mark = RigidTransform(RollPitchYaw(0.0, 0.0, -0.2), [0.47, 0.22, 0.03])
+    feature = RigidTransform(RollPitchYaw(np.pi, 0.0, 0.0), [0.0, 0.0, 0.01])
+    for name, X in (
+        ("pick_pose", pick),
+        ("place_pose", place),
+        ("grasp_point", grasp),
+        ("mark_pose", mark),
+        ("feature_point", feature),
+    ):
         d.GetInputPort(name).FixValue(c, AbstractValue.Make(X))
 
 
