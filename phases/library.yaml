@@ -44,8 +44,10 @@ phases:
     tool_point: finger_3_cup_small
 
   descend_to_part_large_cup: &descend_suction
-    description: lower onto the part until the pad's push-in balances the descent (eq. 1)
-    reference: pick
+    description: straight down onto the grasp point as the camera found it, until the pad's
+      push-in balances the descent (eq. 1)
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
     tool_point: finger_3_cup_large
     r_d: [0, 0, -0.1, 0, 0, 0]
     K_xa: [10, 10, 0, 8, 8, 8]
@@ -111,7 +113,7 @@ phases:
       errors together), 25 mm above (clear of the 12 mm walls)
     reference: place
     offset_frame: part
-    offset: [0.024, 0.024, 0.025, 0, 0, 0]
+    offset: [0.016, 0.016, 0.025, 0, 0, 0]
     tool_point: finger_3_cup_large
     K_xa: [15, 15, 15, 10, 10, 10]
     suction: [finger_3_cup_large]
@@ -133,7 +135,7 @@ phases:
     description: lower the held part until it rests on the seat (tared force balances descent)
     reference: place
     offset_frame: part
-    offset: [0.024, 0.024, 0, 0, 0, 0]
+    offset: [0.016, 0.016, 0, 0, 0, 0]
     tool_point: finger_3_cup_large
     r_d: [0, 0, -0.15, 0, 0, 0]
     K_xa: [10, 10, 0, 8, 8, 8]
@@ -204,6 +206,15 @@ phases:
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.05
     v_max: 1.5
+  view_part_large_cup:
+    description: the palm camera 100 mm above the part's taught feature, finger 3's cups down
+    reference: pick_view
+    offset: [0, 0, -0.1, 0, 0, 0]
+    tool_point: camera
+    q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.05
+    v_max: 1.5
   view_part_pinch_3:
     description: the palm camera 100 mm above the part's taught feature, 1 and 2 parallel facing
       3, open wide
@@ -236,6 +247,18 @@ phases:
     offset: [0, 0, 0.008, 0, 0, 0]
     offset_frame: world
     tool_point: finger_3_cup_small
+    K_xa: [15, 15, 15, 10, 10, 10]
+    eps_arm: 0.03
+    v_max: 1.0
+  approach_pick_by_view_large_cup:
+    description: 15 mm straight above the grasp point as the camera found it (so that the cup
+      holds the part where its file says; a guide push through an off-centre cup turned a
+      case held 9 mm off and jammed it 13 mm short of the corner)
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 0]
+    offset: [0, 0, 0.015, 0, 0, 0]
+    offset_frame: world
+    tool_point: finger_3_cup_large
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.03
     v_max: 1.0

@@ -317,13 +317,17 @@ def test_no_feature_before_a_vision_phase_fails_that_phase():
     assert record.failure_time_s <= _phase_start(record, "align_to_part") + 2.0 + 2 * DT
 
 
-def test_part_missing_from_the_scenario_is_no_part_at_the_pick_pose(tmp_path):
+def test_part_missing_from_the_scenario_is_seen_by_the_pick_camera(tmp_path):
+    """The task looks at the part before it descends: a missing part is no camera feature in
+    the pick's vision phase (a task without the view meets it as "no part at the pick pose",
+    the force-guarded descent going 8 mm below it: test_a_guarded_descent_ending_off_its_...)."""
     scenario = load_scenario(_scenario_file(tmp_path, [{"kind": "part_missing"}]))
     record = _run("resin_case_10cm", scenario=scenario)
-    _failed(record, "no part at the pick pose", "descend_to_part_large_cup")
+    _failed(record, "no camera feature in phase align_to_part", "align_to_part")
+    assert "looking for the part" in record.failure_reason
     assert record.faults == [{"kind": "part_missing", "triggered_at_s": 0.0}]
-    # The descent's end, within its timeout (2 s).
-    assert record.failure_time_s <= _phase_start(record, "descend_to_part_large_cup") + 2.0
+    # The vision phase's timeout (2 s).
+    assert record.failure_time_s <= _phase_start(record, "align_to_part") + 2.0 + 2 * DT
 
 
 def test_blocked_guide_is_a_blocked_seat_in_the_descent_onto_it():
@@ -333,13 +337,13 @@ def test_blocked_guide_is_a_blocked_seat_in_the_descent_onto_it():
     assert record.failure_time_s <= start + 2.0
 
 
-def test_stuck_finger_from_the_cli_is_named_in_the_approach_and_exits_1(tmp_path, capsys):
+def test_stuck_finger_from_the_cli_is_named_in_the_first_phase_and_exits_1(tmp_path, capsys):
     out = tmp_path / "trial.json"
     code = main(["run", "--fault", "stuck_finger:finger=1", "--json", str(out)])
     assert code == 1, capsys.readouterr().out
     (rec,) = json.loads(out.read_text())
     assert rec["success"] is False
-    assert rec["failure_reason"] == "finger 1 stuck in phase approach_pick_large_cup"
+    assert rec["failure_reason"] == "finger 1 stuck in phase view_part_large_cup"
     assert rec["faults"] == [{"kind": "stuck_finger", "finger": 1, "triggered_at_s": 0.0}]
     assert rec["failure_time_s"] <= 3.0  # the approach's timeout
 
@@ -361,5 +365,5 @@ def test_a_stowed_finger_stuck_during_a_suction_task_is_harmless():
 
 def test_a_cycle_cut_short_by_the_time_limit_names_its_phase():
     record, _ = run_trial(TrialSpec(camera=False, time_limit=0.3))
-    assert not record.success and record.failure_phase == "approach_pick_large_cup"
-    assert record.failure_reason == "time limit reached in phase approach_pick_large_cup"
+    assert not record.success and record.failure_phase == "view_part_large_cup"
+    assert record.failure_reason == "time limit reached in phase view_part_large_cup"
