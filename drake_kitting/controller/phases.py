@@ -45,7 +45,14 @@ from drake_kitting.station import hand_geometry as hg
 DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
 
 REFERENCES = (
-    "none", "pick", "place", "current", "mark", "place_by_mark", "pick_view", "pick_by_view"
+    "none",
+    "pick",
+    "place",
+    "current",
+    "mark",
+    "place_by_mark",
+    "pick_view",
+    "pick_by_view",
 )
 #: The features a vision phase can look for (the camera feature extractor's specs, in order).
 CAMERA_FEATURES = ("mark", "part")
@@ -304,7 +311,10 @@ def _validate_phase(phase: Phase, file, path) -> None:
     if phase.r_d_frame == "target" and phase.reference == "none":
         raise InputError(file, f"{path}.r_d_frame", "'target' needs a reference other than 'none'")
     if phase.offset_frame == "part" and phase.reference not in (
-        "pick", "place", "place_by_mark", "pick_by_view"
+        "pick",
+        "place",
+        "place_by_mark",
+        "pick_by_view",
     ):
         raise InputError(file, f"{path}.offset_frame", "'part' needs reference pick or place")
     if phase.offset_frame == "world" and phase.reference in ("none", "current"):
