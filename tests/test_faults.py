@@ -18,14 +18,12 @@ import json
 import numpy as np
 import pytest
 import yaml
-from pydrake.common.value import Value
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import ImageRgba8U
+from test_controller_goal_judgement import Rig as GoalRig
 
 from drake_kitting.cli import main
-from drake_kitting.controller.abstraction import AbstractData
-from drake_kitting.controller.goal_judgement import GoalJudgement, describe_failure
+from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import (
     FAILED,
     REASON_ABOVE_TARGET,
@@ -34,8 +32,7 @@ from drake_kitting.controller.parameters import (
     REASON_NO_GRIP,
     REASON_NO_SEAL,
 )
-from drake_kitting.controller.phase_parameter_extractor import PhaseParameterExtractor
-from drake_kitting.controller.phases import Phase, make_task
+from drake_kitting.controller.phases import Phase
 from drake_kitting.errors import InputError
 from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 from drake_kitting.paths import SCENARIOS_DIR
@@ -115,33 +112,13 @@ def test_scenario_faults_load_typed_and_bad_ones_name_file_and_field(tmp_path, c
 # ----------------------------------------------------------- detections (goal judgement alone)
 
 
-class Rig:
-    """Extractor + goal judgement on a fixed abstract data bus (as in the goal judgement's
-    own tests)."""
+class Rig(GoalRig):
+    """The goal judgement's own test rig (extractor + goal judgement on a fixed abstract data
+    bus), starting at rest."""
 
     def __init__(self, phases):
-        self.task = make_task("t", phases)
-        b = DiagramBuilder()
-        self.extractor = b.AddSystem(PhaseParameterExtractor(self.task))
-        self.goal = b.AddSystem(GoalJudgement(len(phases), DT))
-        b.Connect(self.goal.GetOutputPort("phase_id"), self.extractor.GetInputPort("phase_id"))
-        b.Connect(self.goal.GetOutputPort("status"), self.extractor.GetInputPort("status"))
-        b.Connect(
-            self.extractor.GetOutputPort("phase_parameters"),
-            self.goal.GetInputPort("phase_parameters"),
-        )
-        b.ExportInput(self.goal.GetInputPort("abstract_data"), "abstract_data")
-        self.diagram = b.Build()
-        self.sim = Simulator(self.diagram)
-        self.context = self.sim.get_mutable_context()
-        self.data = AbstractData()
-        self.data.v_arm_norm[0] = self.data.qdot_act_norm[0] = 0.0  # at rest
-        self.set()
-        self.sim.Initialize()
-
-    def set(self):
-        port = self.diagram.GetInputPort("abstract_data")
-        port.FixValue(self.context, Value[object](self.data))
+        super().__init__(phases)
+        self.set(v_arm=0.0, qdot=0.0)
 
     @property
     def status(self):
