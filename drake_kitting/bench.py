@@ -54,11 +54,15 @@ def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, float]:
     """Median real-time factors of a full kitting cycle of ``part``: simulated time over wall
     time, and over this process's CPU time (steadier on a shared machine; the renderer's
     threads count in it)."""
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
+    from drake_kitting.config.part import load_part
+    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
 
     wall, cpu = [], []
     for _ in range(repeats):
-        spec = TrialSpec(part=part, camera=camera)
+        # Without the camera, the camera-free variant of the task (the shipped tasks pick by
+        # the camera); for the case: phases/tasks/large_suction_blind.yaml.
+        task = None if camera else str(task_path(f"{load_part(part).grasp_method}_blind"))
+        spec = TrialSpec(part=part, camera=camera, task=task)
         built = build_trial(spec)
         c0 = time.process_time()
         record, trial = run_trial(spec, trial=built)

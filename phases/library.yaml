@@ -55,6 +55,12 @@ phases:
     suction: [finger_3_cup_large]
     settle_time: 0.02
     timeout: 2.0
+  descend_to_given_part_large_cup:
+    # For a cell without a camera (phases/tasks/large_suction_blind.yaml): the given pick pose
+    # as it is; the large cup's compliance takes up what of its error it can.
+    <<: *descend_suction
+    description: lower onto the given grasp point until the pad's push-in balances the descent
+    reference: pick
   descend_to_part_small_cup:
     <<: *descend_suction
     description: straight down onto the grasp point as the camera found it, until the pad's

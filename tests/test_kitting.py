@@ -142,10 +142,18 @@ def test_bench_render_and_step_measure_real_renders_and_steps():
     assert r["plant_step_ms_median"] > 0.01
 
 
-def test_trial_without_camera_still_kits_a_guide_contact_part():
-    record, trial = run_trial(TrialSpec(part="resin_case_10cm", camera=False))
+def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_otherwise():
+    """No renderer: the camera-free large-suction task kits the case; the shipped task, which
+    picks by the camera, fails in its vision phase, by name."""
+    spec = TrialSpec(
+        part="resin_case_10cm", camera=False, task=str(task_path("large_suction_blind"))
+    )
+    record, trial = run_trial(spec)
     assert not trial.station.diagram.HasOutputPort("camera_image")
     _check(record)
+    record, _ = run_trial(TrialSpec(part="resin_case_10cm", camera=False, time_limit=3.0))
+    assert not record.success and record.failure_phase == "align_to_part"
+    assert record.failure_reason.startswith("no camera feature in phase align_to_part")
 
 
 def test_cli_run_writes_a_meshcat_replay_and_a_plot(tmp_path):
