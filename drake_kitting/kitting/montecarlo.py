@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
 import re
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -194,7 +195,13 @@ def run_montecarlo(
         results = map(_run_one, jobs)
         pool = None
     else:
-        pool = ProcessPoolExecutor(max_workers=workers)
+        # forkserver, not Linux's default fork: a fork copies the parent's threads' locks but
+        # not the threads (a Dask client's event loop, a renderer's, OpenMP's), and a worker that
+        # needs a lock held at the fork waits forever. Measured: the test suite hung in the pool
+        # test after the Dask tests (two idle workers blocked on a futex).
+        pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("forkserver")
+        )
         results = pool.map(_run_one, jobs)
     records = []
     try:
