@@ -165,9 +165,15 @@ phases:
     # A light press (2 mm/s against K_fh 0.05) and a firm push (0.04 against 0.5): pressed at
     # 5 mm/s and pushed against 0.8 the case stalled on the floor's friction up to 1.4 mm short
     # of a wall (Experiment 2, 5 seeds: 0.6-1.4 mm before, 0.14-0.18 mm after).
-    r_d: [-0.04, -0.04, -0.002, 0, 0, 0]
+    # Faster towards -y (0.06 against 0.4): a wall's push on the case resting on the seat barely
+    # tilts the cup (the seat carries the moment), so once at the -x wall the arm drives on and
+    # the cup slips on the case top (8-9 N, the cup's friction limit) in the direction the arm
+    # moves; at 0.04/0.04 that left 3.5 N towards -y against 0.3 x 9 N of wall friction and the
+    # case stalled 4-7 mm short of the -y wall (Monte Carlo seed 0: draws 3, 5, 16). Faster in y
+    # the slip, and the force, turn towards -y (seed 0: draws 0-9 10/10, was 8/10; 0-29 30/30).
+    r_d: [-0.04, -0.06, -0.002, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
-    K_fh: [0.5, 0.5, 0.05, 0, 0, 0]
+    K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
