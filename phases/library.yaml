@@ -414,9 +414,11 @@ phases:
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
-    # K_fh f = r_d at about 0.13 N of tared f_hnd (a light part pressed on a wall reads little);
-    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons).
-    K_fh: [0.5, 0.5, 0, 0, 0, 0]
+    # K_fh f = r_d at about 0.2 N of tared f_hnd (a light part pressed on a wall reads little);
+    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons). 0.5
+    # (0.1 N) chattered at ~20 Hz against the 6 mm walls (the PCB's standoffs' feet) and never
+    # came to rest.
+    K_fh: [0.25, 0.25, 0, 0, 0, 0]
     v_max: 0.08
     # The fingers hold their command (no grip regulation): f_hnd x, y then change only with
     # external loads; regulating, the grip's own imbalance (p1 + p2 - p3) swamps a wall's push.

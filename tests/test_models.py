@@ -513,8 +513,8 @@ def test_place_fixture_geometry_frames_and_mark():
     expected = sorted(
         [
             ((-0.05, -0.05, -0.015), (0.15, 0.15, 0.0)),  # plate, top face at z = 0
-            ((-0.008, -0.008, 0.0), (0.15, 0.0, 0.012)),  # wall A along +x, inner face y = 0
-            ((-0.008, -0.008, 0.0), (0.0, 0.15, 0.012)),  # wall B along +y, inner face x = 0
+            ((-0.008, -0.008, 0.0), (0.15, 0.0, 0.006)),  # wall A along +x, inner face y = 0
+            ((-0.008, -0.008, 0.0), (0.0, 0.15, 0.006)),  # wall B along +y, inner face x = 0
         ]
     )
     assert boxes == expected
