@@ -198,7 +198,7 @@ def test_paper_part_properties():
     densest = max(
         SHIPPED, key=lambda n: load_part(n).mass / np.prod(2 * half_extents(load_part(n))[:2])
     )
-    assert brass.mass / (0.03 * 0.044 * 0.022) == pytest.approx(8500, rel=0.01)
+    assert brass.mass / (0.052 * 0.03 * 0.018) == pytest.approx(8500, rel=0.01)
     assert densest in ("brass_block", "steel_bracket")
 
     plate = load_part("thin_steel_plate")
@@ -210,13 +210,13 @@ def test_paper_part_properties():
 
 
 def test_half_extents_of_a_box_part():
-    np.testing.assert_allclose(half_extents(load_part("brass_block")), [0.022, 0.015, 0.022])
+    np.testing.assert_allclose(half_extents(load_part("brass_block")), [0.026, 0.015, 0.018])
 
 
 def test_computed_inertia_is_the_uniform_solid():
     brass = load_part("brass_block")
-    m, a, b, c = brass.mass, 0.044, 0.03, 0.022
-    np.testing.assert_allclose(brass.com, [0, 0, 0.011], atol=1e-15)
+    m, a, b, c = brass.mass, 0.052, 0.03, 0.018
+    np.testing.assert_allclose(brass.com, [0, 0, 0.009], atol=1e-15)
     expected = [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12]
     np.testing.assert_allclose(brass.inertia, expected + [0, 0, 0], rtol=1e-12, atol=1e-18)
     peg = load_part("plastic_peg")  # cylinder lying along x

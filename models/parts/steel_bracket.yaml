@@ -18,13 +18,9 @@ geometry:
     size: [0.010, 0.040, 0.020]
     pose: [0.025, 0.0, 0.020, 0.0, 0.0, 0.0]
     color: [0.62, 0.63, 0.66, 1.0]
-# The fingers close across y (yaw 90°) on the two L-shaped side faces, over the footprint centre
-# (not over the COM), 15 mm up: closed on a 40 mm part the large cups' lower rims reach 9.6 mm
-# and the fingertips 11.2 mm below their centres, so at the base's mid-thickness (5 mm) they
-# would dig into the belt; at 15 mm, with the part lifted 3.5 mm in the slide phase, they pass
-# over the guide's 6 mm walls (place_fixture.sdf) and bear on the base's side faces from 5 mm up
-# and on the upright leg's.
-grasp_point: [0.0, 0.0, 0.015]
+# The fingers close across y (yaw 90°) on the two L-shaped side faces, at the base's
+# mid-thickness over the footprint centre (not over the COM).
+grasp_point: [0.0, 0.0, 0.005]
 grasp_yaw_deg: 90.0
 grasp_width: 0.040
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.

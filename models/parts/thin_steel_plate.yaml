@@ -24,11 +24,8 @@ geometry:
     size: [0.006, 0.006]
     pose: [0.020, 0.0, 0.007, 0.0, 0.0, 0.0]
     color: [0.30, 0.31, 0.33, 1.0]
-# The point between the fingers: over the plate's centre, 10 mm up (not at mid-thickness); they
-# close along x. Closed on a 70 mm part the large cups' lower rims reach 8.6 mm below their
-# centres: centred at 10 mm they clear the belt by 1.4 mm and bear on the 4 mm end faces (and the
-# ribs' ends) with the lower segment of their faces.
-grasp_point: [0.0, 0.0, 0.010]
+# The point between the fingers: the plate's centre at mid-thickness; they close along x.
+grasp_point: [0.0, 0.0, 0.002]
 grasp_yaw_deg: 0.0
 grasp_width: 0.070
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
