@@ -20,7 +20,8 @@ def _check(record):
     assert record.place_error_mm <= 1.0
     assert record.cycle_time_s <= 4.0
     names = [p["name"] for p in record.phases]
-    assert names[0].startswith("approach_pick") and names[-1].startswith("retreat")
+    # Tasks that pick by the camera start by viewing the part.
+    assert names[0].startswith(("approach_pick", "view_part")) and names[-1].startswith("retreat")
     assert all(p["t_end"] is not None and p["t_end"] >= p["t_start"] for p in record.phases)
 
 
