@@ -374,12 +374,11 @@ phases:
     k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
     k_ff: [0, -1500, 0, -1500, 0, -1500]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
-    f_fng_ref: [0.0015, 0.0015, 0.003]
+    f_fng_ref: [0.00075, 0.00075, 0.0015]
     eps_arm: 0.05
     eps_hnd: 0.3
     finish: arm
     v_max: 0.6
-    a_max: 3.0
   approach_place_pinch_3: &approach_place_pinch
     <<: *lift_pinch
     description: over the given seat, 18 mm off the guide's walls, 15 mm above
@@ -391,7 +390,6 @@ phases:
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
-    a_max: 6.0
   descend_to_guide_bottom_pinch_3: &guide_bottom_pinch
     <<: *lift_pinch
     description: lower the held part until it rests on the seat's bottom
@@ -400,7 +398,6 @@ phases:
     # Aim 3 mm below the given seat height: the part's touch-down (f_hnd up) stops the descent.
     offset: [0.018, 0.018, -0.003, 0, 0, 0]
     K_xa: [10, 10, 10, 8, 8, 8]
-    a_max: 0.0
     K_fh: [0, 0, 0.1, 0, 0, 0]
     f_hnd_tare: true
     k_fd: 0
@@ -417,7 +414,6 @@ phases:
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
-    a_max: 0.0
     # K_fh f = r_d at about 0.2 N of tared f_hnd (a light part pressed on a wall reads little);
     # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons). 0.5
     # (0.1 N) chattered at ~20 Hz against the 6 mm walls (the PCB's standoffs' feet) and never
