@@ -19,9 +19,11 @@ import pytest
 from drake_kitting.kitting.trial import TrialSpec, run_trial
 
 PARTS = {
-    # Picked and lifted (with a_max 3 m/s^2 on the lift), then slips out of the grip as the
-    # approach to the place decelerates (K_xa 15 from 1.5 m/s); with the library as it is, it
-    # slips out in the lift's first 50 ms.
+    # Closed on (0.4 s), then slips out in the lift's first 50 ms: the 3 N squeeze (finger 3's
+    # f_fng_ref 1.5 mm) on the lower half of cups tilted 11 deg holds the 0.24 kg block against
+    # gravity plus a few m/s^2 only. Measured: with f_fng_ref doubled in lift_pinch_3 (and so in
+    # the transit), a_max 3 on the lift and 6 on approach_place_pinch_3 it kits (0.96 mm, 4.48 s),
+    # but the PCB's cycle then takes 4.04 s (over 4 s), so the library keeps the PCB's values.
     "brass_block": "grip too weak for the arm's accelerations (0.24 kg, 3 N squeeze)",
     # Grasp at the base's mid-height (5 mm): the cups' rims and fingertips reach below the belt;
     # a grasp point high enough for the rims is outside the part (rejected by the part check).
