@@ -27,8 +27,6 @@ Choices where the paper is silent (documented, tested):
   ``qdot_cmd`` = (q_cmd[k] − q_cmd[k−1]) / dt.
 """
 
-from operator import mul, sub
-
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -38,13 +36,33 @@ from drake_kitting.station import hand_geometry as hg
 _NJ = hg.NUM_FINGERS * hg.FINGER_JOINTS_PER_FINGER
 
 
+def _clamp(v, lo, hi) -> list:
+    """``[min(max(v_j, lo_j), hi_j)]`` for six joints, unrolled (the builtins' choices, NaN
+    included, at a tenth of their cost)."""
+    v0, v1, v2, v3, v4, v5 = v
+    l0, l1, l2, l3, l4, l5 = lo
+    h0, h1, h2, h3, h4, h5 = hi
+    m0 = l0 if l0 > v0 else v0
+    m1 = l1 if l1 > v1 else v1
+    m2 = l2 if l2 > v2 else v2
+    m3 = l3 if l3 > v3 else v3
+    m4 = l4 if l4 > v4 else v4
+    m5 = l5 if l5 > v5 else v5
+    return [
+        h0 if h0 < m0 else m0, h1 if h1 < m1 else m1, h2 if h2 < m2 else m2,
+        h3 if h3 < m3 else m3, h4 if h4 < m4 else m4, h5 if h5 < m5 else m5,
+    ]  # fmt: skip
+
+
 class HandCommandGenerator(LeafSystem):
     """Δf_fng, f_fng → q_cmd (eq. 4) and its rate q̇_cmd; the integrals are discrete state.
 
     Input ports:
         phase_parameters (abstract), abstract_data (abstract ``AbstractData`` from the
         abstraction: Δf_fng and f_fng are read from it, and q_act once, at initialisation, to
-        start the command where the fingers are).
+        start the command where the fingers are). The phase parameters are read from the bus
+        (``AbstractData.params``, the same extractor output; the phase_parameters port only
+        when the bus carries none, one built by hand).
     Output ports (from state):
         q_cmd (6, rad): finger joint targets, per finger (spread, flex).
         qdot_cmd (6, rad/s): the rate of q_cmd, for eq. (1)'s last term.
@@ -68,7 +86,6 @@ class HandCommandGenerator(LeafSystem):
         )
         self._lower_list = self._lower.tolist()
         self._upper_list = self._upper.tolist()
-        self._rates = (self._rate,) * _NJ
         q0 = np.zeros(_NJ) if initial_q is None else np.asarray(initial_q, dtype=float)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._data = self.DeclareAbstractInputPort("abstract_data", Value[object](None))
@@ -80,6 +97,7 @@ class HandCommandGenerator(LeafSystem):
         self.DeclareStateOutputPort("qdot_cmd", self._s_qdot)
         # The group indices as ints for the tick (pybind converts them faster than the index type).
         self._s_q, self._s_qdot, self._s_int = int(self._s_q), int(self._s_qdot), int(self._s_int)
+        self._eval_params, self._eval_data = self._params.EvalAbstract, self._data.EvalAbstract
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(self._dt, 0.0, self._update)
 
@@ -91,18 +109,25 @@ class HandCommandGenerator(LeafSystem):
 
     def _update(self, context, discrete_state) -> None:
         # The update's output starts as a copy of the state: read it, write it in place.
-        p = self._params.EvalAbstract(context).get_value()
-        x_arr = discrete_state.get_mutable_value(self._s_int)
-        q_arr = discrete_state.get_mutable_value(self._s_q)
+        d = self._eval_data(context).get_value()
+        # The parameters the abstract data were computed with are this block's input too (both
+        # are the extractor's output): read them from the bus, saving an evaluation per tick.
+        p = d.params
+        if p is None:  # a bus built by hand (tests)
+            p = self._eval_params(context).get_value()
+        get = discrete_state.get_mutable_value
+        x_arr = get(self._s_int)
+        q_arr = get(self._s_q)
         x = x_arr.tolist()
         q_prev = q_arr.tolist()
         if x[0] != p.key:  # phase entry: integrals from zero, q_d's ramp from the command
             x = [float(p.key), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *q_prev]
         base = x[7:13]
         goal = base if p.q_d_current else p.q_d_list
-        if not p.use_hand_integrals and base == q_prev and base == goal:
+        integrals = p.use_hand_integrals
+        if not integrals and base == q_prev and base == goal:
             # On q_d, nothing to integrate (the common case): q_cmd stays as it is.
-            discrete_state.get_mutable_value(self._s_qdot)[:] = 0.0
+            get(self._s_qdot)[:] = 0.0
             return
         if goal is not base and goal != base:  # the ramp of q_d: at most qdot_max per joint
             step = p.qdot_max * self._dt
@@ -114,39 +139,61 @@ class HandCommandGenerator(LeafSystem):
                     dq = -step
                 base[j] += dq
             x[7:13] = base
-        if p.use_hand_integrals:
-            d = self._data.EvalAbstract(context).get_value()
+        if integrals:
             target = self.integrate(p, x, d.delta_f_fng.tolist(), d.f_fng.tolist())
         else:
             target = base
         # Clamp into the joint limits (max then min: lo < hi); the rate from the last command.
-        q_new = list(map(min, map(max, target, self._lower_list), self._upper_list))
-        qdot = list(map(mul, map(sub, q_new, q_prev), self._rates))
+        q_new = _clamp(target, self._lower_list, self._upper_list)
         x_arr[:] = x
         q_arr[:] = q_new
-        discrete_state.get_mutable_value(self._s_qdot)[:] = qdot
+        rate = self._rate
+        a0, a1, a2, a3, a4, a5 = q_new
+        b0, b1, b2, b3, b4, b5 = q_prev
+        get(self._s_qdot)[:] = [
+            (a0 - b0) * rate, (a1 - b1) * rate, (a2 - b2) * rate,
+            (a3 - b3) * rate, (a4 - b4) * rate, (a5 - b5) * rate,
+        ]  # fmt: skip
 
     def integrate(self, p, x: list, delta_f_fng, f_fng) -> list:
         """One forward-Euler step of eq. (4)'s integrals → the unlimited eq.-(4) target.
 
         ``x`` = [key, ∫Δf_fng (3), ∫(f_fng − f_ref) (3), q_d's ramp (6)], updated in place.
-        A finger whose target would leave the joint limits keeps its integrals (anti-windup)."""
-        dt, lo, hi = self._dt, self._lower_list, self._upper_list
-        k_fd, k_ff, f_ref = p.k_fd_list, p.k_ff_list, p.f_fng_ref_list
-        target = [0.0] * _NJ
-        for i in range(hg.NUM_FINGERS):
-            i_df = x[1 + i] + dt * delta_f_fng[i]
-            i_f = x[4 + i] + dt * (f_fng[i] - f_ref[i])
-            ja, jb = 2 * i, 2 * i + 1
-            ta = x[7 + ja] - k_fd[ja] * i_df + k_ff[ja] * i_f
-            tb = x[7 + jb] - k_fd[jb] * i_df + k_ff[jb] * i_f
-            if lo[ja] <= ta <= hi[ja] and lo[jb] <= tb <= hi[jb]:
-                x[1 + i], x[4 + i] = i_df, i_f
-            else:  # conditional integration: this finger's integrals stay
-                ta = x[7 + ja] - k_fd[ja] * x[1 + i] + k_ff[ja] * x[4 + i]
-                tb = x[7 + jb] - k_fd[jb] * x[1 + i] + k_ff[jb] * x[4 + i]
-            target[ja], target[jb] = ta, tb
-        return target
+        A finger whose target would leave the joint limits keeps its integrals (anti-windup).
+        Unrolled over the three fingers (finger i: joints a = 2i (spread), b = 2i + 1 (flex)).
+        """
+        dt = self._dt
+        _, i_d0, i_d1, i_d2, i_f0, i_f1, i_f2, q0, q1, q2, q3, q4, q5 = x
+        e0, e1, e2 = delta_f_fng
+        f0, f1, f2 = f_fng
+        r0, r1, r2 = p.f_fng_ref_list
+        d0, d1, d2, d3, d4, d5 = p.k_fd_list
+        k0, k1, k2, k3, k4, k5 = p.k_ff_list
+        l0, l1, l2, l3, l4, l5 = self._lower_list
+        h0, h1, h2, h3, h4, h5 = self._upper_list
+        # Finger 0.
+        n_d, n_f = i_d0 + dt * e0, i_f0 + dt * (f0 - r0)
+        ta, tb = q0 - d0 * n_d + k0 * n_f, q1 - d1 * n_d + k1 * n_f
+        if l0 <= ta <= h0 and l1 <= tb <= h1:
+            i_d0, i_f0 = n_d, n_f
+        else:  # conditional integration: this finger's integrals stay
+            ta, tb = q0 - d0 * i_d0 + k0 * i_f0, q1 - d1 * i_d0 + k1 * i_f0
+        # Finger 1.
+        n_d, n_f = i_d1 + dt * e1, i_f1 + dt * (f1 - r1)
+        tc, td = q2 - d2 * n_d + k2 * n_f, q3 - d3 * n_d + k3 * n_f
+        if l2 <= tc <= h2 and l3 <= td <= h3:
+            i_d1, i_f1 = n_d, n_f
+        else:
+            tc, td = q2 - d2 * i_d1 + k2 * i_f1, q3 - d3 * i_d1 + k3 * i_f1
+        # Finger 2.
+        n_d, n_f = i_d2 + dt * e2, i_f2 + dt * (f2 - r2)
+        te, tf = q4 - d4 * n_d + k4 * n_f, q5 - d5 * n_d + k5 * n_f
+        if l4 <= te <= h4 and l5 <= tf <= h5:
+            i_d2, i_f2 = n_d, n_f
+        else:
+            te, tf = q4 - d4 * i_d2 + k4 * i_f2, q5 - d5 * i_d2 + k5 * i_f2
+        x[1:7] = i_d0, i_d1, i_d2, i_f0, i_f1, i_f2
+        return [ta, tb, tc, td, te, tf]
 
     def integrals(self, context) -> tuple[np.ndarray, np.ndarray]:
         """(∫Δf_fng dt, ∫(f_fng − f_fng_ref) dt) of the current phase, per finger (tests, logs)."""

@@ -10,8 +10,6 @@
 Twists are ``[v; ω]`` (linear first), world frame, as everywhere in the abstract layer.
 """
 
-from operator import mul
-
 import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
@@ -78,20 +76,26 @@ class TwistToJointRates(LeafSystem):
         index = self.DeclareDiscreteState(np.zeros(6))
         self.DeclareStateOutputPort("arm_joint_rate_command", index)
         self._s = int(index)  # an int: pybind converts it faster than the index type
+        self._eval_x_cmd, self._eval_data = self._x_cmd.Eval, self._data.EvalAbstract
         self.DeclarePeriodicDiscreteUpdateEvent(c.control_period, 0.0, self._update)
 
     def joint_rates(self, J: np.ndarray, x_cmd: np.ndarray) -> np.ndarray:
         """The conversion itself: DLS, then uniform scaling into the joint speed limits."""
         qdot = dls_joint_rates(J, x_cmd, self._damping, self._w0)
-        inv = self._inv_v_max_list
-        ratio = max(map(mul, map(abs, qdot.tolist()), inv))
+        # ratio = max_j |q̇_j| / q̇_max_j, unrolled (the builtins cost ~10x more on six floats).
+        q0, q1, q2, q3, q4, q5 = qdot.tolist()
+        i0, i1, i2, i3, i4, i5 = self._inv_v_max_list
+        ratio = abs(q0) * i0
+        for r in (abs(q1) * i1, abs(q2) * i2, abs(q3) * i3, abs(q4) * i4, abs(q5) * i5):
+            if r > ratio:  # max(): the first of equal values, NaN as max() treats it
+                ratio = r
         if ratio > 1.0:
             qdot /= ratio
         return qdot
 
     def _update(self, context, discrete_state) -> None:
-        J = self._data.EvalAbstract(context).get_value().jacobian
-        discrete_state.set_value(self._s, self.joint_rates(J, self._x_cmd.Eval(context)))
+        J = self._eval_data(context).get_value().jacobian
+        discrete_state.set_value(self._s, self.joint_rates(J, self._eval_x_cmd(context)))
 
 
 class FingerTargets(Saturation):
