@@ -387,7 +387,7 @@ phases:
     qdot_max: 3.0
     min_duration: 0.1
     eps_arm: 0.01
-    eps_hnd: 0.1
+    eps_hnd: 0.3
     finish: both
     timeout: 2.0
   lift_pinch_3: &lift_pinch
@@ -416,6 +416,8 @@ phases:
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
+    a_max: 10.0
+    d_max: 8.0
   descend_to_guide_bottom_pinch_3: &guide_bottom_pinch
     <<: *lift_pinch
     description: lower the held part until it rests on the seat's bottom
@@ -470,13 +472,27 @@ phases:
     finish: hand
     min_duration: 0.05
 
+  release_pinch_3:
+    <<: *open_pinch
+    # The first 0.2 s of open_pinch_3 (0.2 rad at 1 rad/s: the large cups' lips 11 mm off the
+    # part's faces, whatever its width), then retreat_pinch_3 lifts while the same opening goes
+    # on (its q_d, qdot_max): the opening from a narrow grasp (the 30 mm brass block from -11 to
+    # -43 deg: 0.55 s) no longer holds the arm. At 4.5 mm push-in (3x squeeze) the pads leave
+    # the faces after 0.08 rad.
+    description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
+    finish: arm
+    min_duration: 0.2
   retreat_pinch_3:
-    description: back 25 mm along the approach, clear of the part (open fingers)
+    description: back 25 mm along the approach, clear of the part, still opening the fingers
     reference: current
     tool_point: palm
     offset: [0, 0, -0.025, 0, 0, 0]
+    q_d: [1.0472, -0.75, 1.0472, -0.75, 0, -0.75]
+    qdot_max: 1.0
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.02
+    # The arm's retreat ends the cycle; the fingers may still be opening (towards the next part).
+    finish: arm
 
   # ------------------------------------------------------- two-finger pinch (1 and 2 face to face)
   approach_pick_pinch_2:

@@ -51,7 +51,10 @@ contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). I
 :data:`GRASP_WIDTH_RANGE` (0.02..0.09 m, the widths the hand's fingers can pinch: they
 open up to 90 mm; the project brief sets the 20 mm lower bound), and the two contact
 points ``grasp_point ± grasp_width/2 · x_G`` must lie on the part's surface (within 0.5 mm).
-The surface checks are skipped when a collision primitive is a mesh.
+The surface checks are skipped when a collision primitive is a mesh. ``grip_scale`` (pinch only,
+0 < s ≤ 4, default 1): the multiple of the phases' squeeze (``f_fng_ref``) this part needs,
+e.g. for a part heavier than the PCB the pinch phases were tuned on
+(:meth:`~drake_kitting.controller.phases.Task.with_grip_scale`).
 
 ``visual_feature``: ``{kind, color_rgb, tolerance, min_area_px, max_area_px}`` with the names
 and meanings of ``drake_kitting.station.vision.FeatureSpec``: ``dark_blob`` = pixels with luma
@@ -180,6 +183,10 @@ class PartSpec:
     #: placed by guide contact (pushed into the corner); a part placed by the camera on the
     #: guide's mark is seated clear of the walls, which it must not touch on the way down.
     seat_clearance: float = num(0.0, nonnegative=True, max=0.01)
+    #: Pinch only: the multiple of the phase library's squeeze (every phase's ``f_fng_ref``,
+    #: eq. 4's set-point) this part needs, e.g. 2 for a part twice as heavy as the PCB the
+    #: library was tuned on. Part data, so that the same task and phases kit it.
+    grip_scale: float = num(1.0, positive=True, max=4.0)
 
 
 # --- finding and loading ----------------------------------------------------------------------
@@ -561,6 +568,8 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
             )
     elif spec.grasp_width is not None:
         raise InputError(file, "grasp_width", f"only for pinch methods, not {spec.grasp_method}")
+    if spec.grip_scale != 1.0 and not pinch:
+        raise InputError(file, "grip_scale", f"only for pinch methods, not {spec.grasp_method}")
     if not _inside(p, lo, hi, FRAME_TOLERANCE):
         raise InputError(
             file, "grasp_point", f"{_mm(p)} mm lies outside the bounding box {_box_mm(lo, hi)}"

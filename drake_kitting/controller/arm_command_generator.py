@@ -15,8 +15,9 @@ paper's purpose for the term.
 Our additions: r_d may be given in another frame's axes (``r_d_frame``: the target tool frame
 or a given pose's, e.g. "towards the guide's corner" of a fixture whose pose is given); the
 phase's speed limits, with an optional ramp of the linear limit at phase entry
-(v_lim = min(v_max, a_max · (t − t_entry)); ``a_max`` = 0: none). The linear part is scaled down
-to |v| ≤ v_lim and the
+(v_lim = min(v_max, a_max · (t − t_entry)); ``a_max`` = 0: none) and a braking limit towards
+the target (v_lim ≤ √(2 d_max |Δx_lin|), Δx_lin the linear part of eq. (5)'s Δx; ``d_max`` = 0:
+none): a trapezoidal speed profile. The linear part is scaled down to |v| ≤ v_lim and the
 angular part to |ω| ≤ w_max, each keeping its direction (so a large Δx saturates into a straight
 approach rather than a distorted one).
 """
@@ -116,6 +117,11 @@ class ArmCommandGenerator(LeafSystem):
         v_max = p.v_max
         if ramp_time is not None:
             v_max = min(v_max, max(p.a_max * ramp_time, 1e-3))
+        if p.d_max > 0.0:
+            d0, d1, d2 = delta_x[0], delta_x[1], delta_x[2]
+            v_max = min(
+                v_max, max(math.sqrt(2.0 * p.d_max * math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)), 1e-3)
+            )
         _limit(x, v_max, p.w_max)
         return x
 

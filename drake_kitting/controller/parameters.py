@@ -182,6 +182,7 @@ class PhaseParameters:
     v_max: float
     w_max: float
     a_max: float
+    d_max: float
     qdot_max: float
     min_duration: float
     settle_time: float
@@ -275,6 +276,7 @@ class PhaseParameters:
             v_max=float(phase.v_max),
             w_max=float(phase.w_max),
             a_max=float(phase.a_max),
+            d_max=float(phase.d_max),
             qdot_max=float(phase.qdot_max),
             min_duration=float(phase.min_duration),
             settle_time=float(phase.settle_time),

@@ -158,6 +158,10 @@ class Phase:
     * ``require_vacuum``: cups that must read sealed before the phase may finish.
     * ``hold_vacuum``: cups that must stay sealed (after ``min_duration``): else failure.
     * ``v_max``, ``w_max``: limits on the tool point's linear [m/s] and angular [rad/s] speed.
+    * ``d_max``: the linear speed limit falls towards the target at this deceleration,
+      v_lim ≤ √(2 d_max |Δx_lin|) [m/s²] (0: none): the end of a fast transfer brakes no harder
+      than this (a pinched heavy part slips under a harder stop); near the target K_xa Δx is
+      the smaller and rules.
     * ``a_max``: the linear speed limit ramps up from 0 at this rate after phase entry [m/s²]
       (0: no ramp) — a gentle start for a part that hangs off a small suction spot.
     * ``qdot_max``: limit on each finger joint's commanded rate [rad/s].
@@ -200,6 +204,7 @@ class Phase:
     v_max: float = num(0.5, positive=True)
     w_max: float = num(2.0, positive=True)
     a_max: float = num(0.0, nonnegative=True)
+    d_max: float = num(0.0, nonnegative=True)
     qdot_max: float = num(3.0, positive=True)
     min_duration: float = num(0.02, nonnegative=True)
     settle_time: float = num(0.0, nonnegative=True)
@@ -226,6 +231,28 @@ class Task:
     @property
     def phase_names(self) -> list[str]:
         return [n for n, _ in self.phases]
+
+    def with_grip_scale(self, scale: float) -> "Task":
+        """This task with the holding phases' ``f_fng_ref`` times ``scale`` (a part's ``grip_scale``).
+
+        Our addition: the squeeze a pinch needs grows with the part's weight, while the phases
+        (one library for every part) stay the same; the part file says how much harder to
+        squeeze (``config.part``). Eq. (4) is unchanged: only its set-point moves. Scaled are the
+        phases that hold a grip (``f_fng_ref`` set and no ``q_d`` of their own: they go on from
+        the previous phase's finger command, e.g. lift and transfer), not a closing phase (its own
+        ``q_d``): measured on the brass block, closing at twice the set-point overshoots the pads'
+        8 mm push-in range and turns the block away from finger 3; closed at the library's
+        set-point, then squeezed harder in the lift, it holds.
+        """
+        if scale == 1.0:
+            return self
+        phases = [
+            (n, dataclasses.replace(p, f_fng_ref=[scale * f for f in p.f_fng_ref]))
+            if p.q_d is None and any(p.f_fng_ref)
+            else (n, p)
+            for n, p in self.phases
+        ]
+        return Task(name=self.name, phases=phases, file=self.file)
 
 
 # --------------------------------------------------------------------------------------------

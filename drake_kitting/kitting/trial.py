@@ -177,7 +177,7 @@ def _pick_view_height(task) -> float | None:
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
-    task = load_task(spec.task or task_path(part.grasp_method))
+    task = load_task(spec.task or task_path(part.grasp_method)).with_grip_scale(part.grip_scale)
     scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(

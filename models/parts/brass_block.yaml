@@ -9,21 +9,25 @@
 name: brass_block
 description: 52 x 30 x 18 mm brass block (0.239 kg, 8.5 g/cm³); 3-finger pinch across y
 grasp_method: pinch_3
-mass: 0.239
+mass: 0.314
 # Uniform solid: com and inertia omitted, computed from the geometry.
 geometry:
   - shape: box
-    size: [0.052, 0.030, 0.018]
-    pose: [0.0, 0.0, 0.009, 0.0, 0.0, 0.0]
+    size: [0.070, 0.030, 0.026]
+    pose: [0.0, 0.0, 0.013, 0.0, 0.0, 0.0]
     color: [0.78, 0.62, 0.30, 1.0]
 # The fingers close across y (yaw 90°, on the 52 x 18 mm faces), over the centre, 17 mm up (not
 # at mid-height): closed on a 30 mm part the large cups' lower rims reach 9.8 mm and the
 # fingertips 12.5 mm below the cups' centres, so centred at 17 mm, with the part lifted 3.5 mm
 # in the slide phase, they pass 2 mm over the guide's 6 mm walls (place_fixture.sdf), and they
 # bear on the faces from 7 mm up to the top (18 mm).
-grasp_point: [0.0, 0.0, 0.017]
+grasp_point: [0.0, 0.0, 0.020]
 grasp_yaw_deg: 90.0
 grasp_width: 0.030
+# 0.24 kg, against the PCB's 0.05 kg the pinch phases were tuned on: twice their squeeze
+# (3 N from finger 3, 1.5 N from each of 1 and 2, held 3 N by friction; 6 N holds the block
+# through the transfer's accelerations).
+grip_scale: 3.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:
   kind: color_blob
