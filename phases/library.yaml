@@ -436,9 +436,9 @@ phases:
     timeout: 2.0
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
-    description: rise 3 mm (the pads' rims clear the walls' tops) and push towards the guide's corner until it stops
+    description: push towards the guide's corner until it stops (after rise_off_guide_bottom_pinch_3)
     reference: current
-    offset: [0, 0, -0.003, 0, 0, 0]
+    offset: [0, 0, 0, 0, 0, 0]
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
@@ -459,6 +459,23 @@ phases:
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0
+  rise_off_guide_bottom_pinch_3:
+    <<: *guide_corner_pinch
+    # Its own phase, before the slide (which tares f_hnd at entry): rising while sliding, the
+    # pads unloaded from the touch-down during the slide's first 0.1 s, and under a heavy grip
+    # (the 0.3 kg steel block at 3x squeeze) that read 0.5 N along the pinch axis after the
+    # tare, which drove the slide away from the wall (44 mm off the seat).
+    description: rise 3 mm off the seat's bottom (the pads' rims clear the walls' tops), the grip held
+    offset: [0, 0, -0.003, 0, 0, 0]
+    r_d: [0, 0, 0, 0, 0, 0]
+    K_fh: 0
+    K_xa: [10, 10, 30, 8, 8, 8]
+    f_hnd_tare: false
+    # |v_arm| < 10 mm/s: within 0.33 mm of the 3 mm (K_xa z 30), 0.1 s.
+    eps_arm: 0.01
+    settle_time: 0.02
+    min_duration: 0.04
+    finish: arm
   open_pinch_3: &open_pinch
     # Opening fast and wide flings the released board off the guide's walls (0.8-1.5 mm at
     # qdot_max 1.5-4 rad/s to -50 deg flex); too little opening drags it on the retreat (2 mm

@@ -100,6 +100,25 @@ def test_speed_limit_ramps_up_at_a_max_after_phase_entry(elapsed, expected_speed
     assert np.allclose(got[:2] / np.linalg.norm(got[:2]), [0.6, 0.8])
 
 
+@pytest.mark.parametrize(
+    "distance, expected_speed",
+    # min(v_max 1.5, √(2 · 8 · d), 20 d)
+    [(0.2, 1.5), (0.1, 1.2649110640673518), (0.05, 0.8944271909999159), (0.02, 0.4)],
+)
+def test_speed_limit_falls_towards_the_target_at_d_max(distance, expected_speed):
+    # K_xa Δx = 20 |Δx|; v_lim = min(v_max, √(2 d_max |Δx|)), d_max = 8: the braking limit
+    # rules at 0.1 m (1.26 < 2.0 m/s) and 0.05 m, K_xa Δx nearer (0.4 < 0.57 m/s at 0.02 m).
+    direction = np.array([0.6, 0.0, -0.8])
+    delta_x = np.concatenate([distance * direction, np.zeros(3)])
+    p = params(K_xa=20.0, v_max=1.5, d_max=8.0, reference="place")
+    got = x_cmd(p, bus(delta_x=delta_x))
+    assert np.linalg.norm(got[:3]) == pytest.approx(expected_speed)
+    assert np.allclose(got[:3] / np.linalg.norm(got[:3]), direction)
+    # Without d_max: K_xa Δx up to v_max.
+    plain = x_cmd(params(K_xa=20.0, v_max=1.5, reference="place"), bus(delta_x=delta_x))
+    assert np.linalg.norm(plain[:3]) == pytest.approx(min(1.5, 20.0 * distance))
+
+
 def test_r_d_in_a_given_frame_is_rotated_into_world():
     d = bus()
     R = RollPitchYaw(0.0, 0.0, 0.7).ToRotationMatrix().matrix()

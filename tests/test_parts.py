@@ -195,30 +195,48 @@ def test_paper_part_properties():
     assert math.hypot(*bracket.com[:2]) > 0.005  # clearly off the footprint centre
 
     brass = load_part("brass_block")
-    densest = max(
-        SHIPPED, key=lambda n: load_part(n).mass / np.prod(2 * half_extents(load_part(n))[:2])
-    )
-    assert brass.mass / (0.052 * 0.03 * 0.018) == pytest.approx(8500, rel=0.01)
-    assert densest in ("brass_block", "steel_bracket")
+    densest = max(SHIPPED, key=lambda n: load_part(n).mass / _solid_volume(load_part(n)))
+    assert brass.mass / _solid_volume(brass) == pytest.approx(8500, rel=0.01)
+    assert densest == "brass_block"
+    assert brass.mass >= 0.2  # and heavy
 
-    plate = load_part("thin_steel_plate")
-    assert 0.12 <= plate.mass <= 0.25
-    assert plate.geometry[0].size[2] == pytest.approx(0.004)
+    plate = load_part("thin_steel_plate")  # thin sheet, uneven: no face for a cup
+    assert plate.mass / _solid_volume(plate) == pytest.approx(7850, rel=0.02)
+    assert min(min(g.size) for g in plate.geometry if g.shape == "box") == pytest.approx(0.002)
 
     peg = load_part("plastic_peg")
     assert peg.grasp_method == "pinch_2" and 0.006 <= peg.mass <= 0.01
 
 
+def _solid_volume(spec) -> float:
+    """The volume of a part's box and cylinder primitives (they do not overlap) [m³]."""
+    v = 0.0
+    for g in spec.geometry:
+        if g.shape == "box":
+            v += float(np.prod(g.size))
+        elif g.shape == "cylinder":
+            v += math.pi * g.size[0] ** 2 * g.size[1]
+    return v
+
+
 def test_half_extents_of_a_box_part():
-    np.testing.assert_allclose(half_extents(load_part("brass_block")), [0.026, 0.015, 0.018])
+    np.testing.assert_allclose(half_extents(load_part("brass_block")), [0.035, 0.015, 0.026])
 
 
 def test_computed_inertia_is_the_uniform_solid():
-    brass = load_part("brass_block")
-    m, a, b, c = brass.mass, 0.052, 0.03, 0.018
-    np.testing.assert_allclose(brass.com, [0, 0, 0.009], atol=1e-15)
-    expected = [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12]
-    np.testing.assert_allclose(brass.inertia, expected + [0, 0, 0], rtol=1e-12, atol=1e-18)
+    brass = load_part("brass_block")  # a hollow box: four walls, 5 mm thick
+    m, a, b, c, t = brass.mass, 0.070, 0.030, 0.026, 0.005
+    np.testing.assert_allclose(brass.com, [0, 0, c / 2], atol=1e-15)
+    # Solid box minus the void (70 x 20 x 16 mm through along x), at the same density.
+    rho = m / (a * b * c - a * (b - 2 * t) * (c - 2 * t))
+    m_o, m_i = rho * a * b * c, rho * a * (b - 2 * t) * (c - 2 * t)
+
+    def box(mass, x, y, z):
+        return np.array([y * y + z * z, x * x + z * z, x * x + y * y]) * mass / 12
+
+    expected = box(m_o, a, b, c) - box(m_i, a, b - 2 * t, c - 2 * t)
+    np.testing.assert_allclose(brass.inertia[:3], expected, rtol=1e-12)
+    np.testing.assert_allclose(brass.inertia[3:], 0, atol=1e-18)
     peg = load_part("plastic_peg")  # cylinder lying along x
     r, L, m = 0.007, 0.040, peg.mass
     np.testing.assert_allclose(peg.inertia[0], m * r * r / 2, rtol=1e-12)
@@ -374,6 +392,19 @@ def test_unknown_key(tmp_path):
     data = _base()
     data["geometry"][0]["radius"] = 0.01
     _expect(_write(tmp_path, data), "geometry[0].radius", "unknown key")
+
+
+def test_grip_scale_is_for_pinch_parts_and_in_range(tmp_path):
+    assert load_part(_write(tmp_path, {**_base(), "grip_scale": 2.5})).grip_scale == 2.5
+    _bad(tmp_path, "grip_scale", "must be > 0", grip_scale=0.0)
+    _bad(tmp_path, "grip_scale", "4", grip_scale=4.5)
+    suction = {
+        "grasp_method": "large_suction",
+        "grasp_point": [0.0, 0.0, 0.02],
+        "grasp_width": _DELETE,
+        "grip_scale": 2.0,
+    }
+    _bad(tmp_path, "grip_scale", "only for pinch methods", **suction)
 
 
 def test_missing_required_field(tmp_path):

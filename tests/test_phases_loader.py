@@ -149,3 +149,23 @@ def test_the_shipped_library_and_every_task_file_load():
     for path in tasks:
         task = load_task(path)
         assert all(name in lib for name in task.phase_names)
+
+
+def test_grip_scale_multiplies_the_holding_phases_set_points_only():
+    """A part's grip_scale (config.part) scales f_fng_ref where a grip is held (no q_d of the
+    phase's own: lift, transfer), not where the fingers close onto the part (their own q_d)."""
+    task = load_task(PHASES_DIR / "tasks" / "pinch_3.yaml")
+    scaled = task.with_grip_scale(3.0)
+    assert task.with_grip_scale(1.0) is task
+    assert scaled.phase_names == task.phase_names
+    held = 0
+    for (name, before), (_, after) in zip(task.phases, scaled.phases, strict=True):
+        if before.q_d is None and any(before.f_fng_ref):
+            held += 1
+            assert after.f_fng_ref == pytest.approx([3.0 * f for f in before.f_fng_ref]), name
+        else:
+            assert after.f_fng_ref == before.f_fng_ref, name
+    assert held >= 2  # lift_pinch_3 and approach_place_pinch_3 at least
+    close = dict(scaled.phases)["close_pinch_3"]
+    assert close.f_fng_ref == dict(task.phases)["close_pinch_3"].f_fng_ref
+    assert dict(scaled.phases)["lift_pinch_3"].f_fng_ref == pytest.approx([0.00225, 0.00225, 0.0045])

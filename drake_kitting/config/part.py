@@ -45,7 +45,8 @@ visual}``:
 
 ``grasp_point`` (required, 3, m, in P): for suction, the suction spot on an upward face (checked:
 on the surface, nothing within 1 mm above it); for pinch, the point between the fingers (checked:
-on or inside the part). ``grasp_yaw_deg``: rotation of the hand about the vertical at the grasp.
+inside the bounding box; it may lie in a hollow part's void, its two contact points must be on
+the surface, see ``grasp_width``). ``grasp_yaw_deg``: rotation of the hand about the vertical at the grasp.
 ``grasp_width`` (m): pinch methods only, required there: the distance between the opposing
 contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). It must lie in
 :data:`GRASP_WIDTH_RANGE` (0.02..0.09 m, the widths the hand's fingers can pinch: they
@@ -587,8 +588,8 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
                 f"{d * 1e3:.2f} mm from the surface and {above * 1e3:.2f} mm from it 1 mm above",
             )
         return
-    if d > FRAME_TOLERANCE:
-        raise InputError(file, "grasp_point", f"{_mm(p)} mm is {d * 1e3:.2f} mm outside the part")
+    # Pinch: the point between the fingers may be in a hollow part's void (a tube, a channel);
+    # the bounding box above and the contact points below are what the grasp needs.
     R_PG = grasp_pose_in_part(spec).rotation()
     x_G = np.array(R_PG.matrix()[:, 0])
     for sign in (+1.0, -1.0):

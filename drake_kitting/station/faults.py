@@ -24,7 +24,7 @@ line (:func:`parse_fault_option`). Nothing in the station or the controller chan
   - ``blocked_guide``: an obstacle in the place fixture's seat: a part (``part``, default
     :data:`BLOCKED_GUIDE_OBSTACLE`) standing on the seat's floor right under where the kitted
     part's grasp point goes (its frame's origin there), moved by ``offset`` [m] in the seat's
-    frame. The default is a 20 mm brass block (153 g): low enough that a part carried over the
+    frame. The default is a 20 mm brass block (153 g, ``models/scene/obstacle_block.yaml``): low enough that a part carried over the
     guide (25 mm above the seat) clears it, heavy enough to stay put; a second 30 mm resin case
     was swept out of the seat by the approach instead, and a block in the guide's corner only
     tilted the case (its centre stopped 9 mm high).
@@ -46,6 +46,7 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import EventStatus, LeafSystem
 from pydrake.systems.sensors import ImageRgba8U
 
+from drake_kitting import paths
 from drake_kitting.errors import InputError
 from drake_kitting.station import hand_geometry as hg
 
@@ -60,7 +61,7 @@ FAULT_KINDS = (
 #: Faults of the world itself (no trigger: present from the start).
 SCENE_FAULTS = ("part_missing", "blocked_guide")
 #: The default obstacle of ``blocked_guide``.
-BLOCKED_GUIDE_OBSTACLE = "brass_block"
+BLOCKED_GUIDE_OBSTACLE = str(paths.MODELS_DIR / "scene" / "obstacle_block.yaml")
 #: Where a missing part lies instead, by default, in the pick surface's frame [m].
 PART_MISSING_OFFSET = (0.15, 0.0, 0.0)
 _CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw] (station/vision.py)

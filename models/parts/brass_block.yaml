@@ -1,32 +1,43 @@
 # Brass block: Experiment 1 of Abe et al., "the densest and heavy" part (DESIGN.md §2.5).
-# Modelled on a machined free-cutting brass (CuZn39Pb3, 8.5 g/cm³) block of 52 x 30 x 18 mm
-# (0.239 kg: the densest part and heavy, just lighter than the steel bracket).
-# Why not 30 x 30 x 20 mm (the first version): fingers 1 and 2, parallel and side by side, sit
-# 26 mm either side of finger 3 (hinges 52 mm apart, three_finger_hand.sdf), so their Ø20 cups
-# cover 16..36 mm either side of finger 3 and missed a 30 mm-wide block (15 mm either side): finger 3 pushed it away. At
-# 52 mm the cups of fingers 1 and 2 bear with half their faces (10 mm) on the block's side
-# faces (at 44 mm, with 6 mm, the block rolled in the closing grip). 18 mm tall: see grasp_point.
+# Modelled on a machined free-cutting brass (CuZn39Pb3, 8.5 g/cm³) rectangular hollow block,
+# 70 x 30 x 26 mm with 5 mm walls (0.274 kg): the densest material and heavy.
+# Why this shape (measured, on the hand of models/hand/three_finger_hand.sdf):
+#  * 70 mm long: fingers 1 and 2, parallel and side by side, sit 26 mm either side of finger 3,
+#    their Ø20 cups covering 16..36 mm: on a shorter block (52, 60 mm) they bore with part of
+#    their faces only, read less than their share of finger 3's force, and the grip regulation
+#    (eq. 4) drifted the block along the belt without ever coming to rest.
+#  * 26 mm tall, pinched 20 mm up: the fingertips reach 12.5 mm below the large cups' centres,
+#    so at 20 mm they are 7.5 mm above the seat's floor, over the guide's 6 mm walls, when the
+#    part touches down beside them (pinched lower, a finger landed on a wall).
 name: brass_block
-description: 52 x 30 x 18 mm brass block (0.239 kg, 8.5 g/cm³); 3-finger pinch across y
+description: 70 x 30 x 26 mm hollow brass block, 5 mm walls (0.274 kg, 8.5 g/cm³); 3-finger pinch across y
 grasp_method: pinch_3
-mass: 0.314
-# Uniform solid: com and inertia omitted, computed from the geometry.
+mass: 0.274
+# Uniform brass: com and inertia omitted, computed from the four walls.
 geometry:
-  - shape: box
-    size: [0.070, 0.030, 0.026]
-    pose: [0.0, 0.0, 0.013, 0.0, 0.0, 0.0]
+  - shape: box            # bottom wall
+    size: [0.070, 0.030, 0.005]
+    pose: [0.0, 0.0, 0.0025, 0.0, 0.0, 0.0]
     color: [0.78, 0.62, 0.30, 1.0]
-# The fingers close across y (yaw 90°, on the 52 x 18 mm faces), over the centre, 17 mm up (not
-# at mid-height): closed on a 30 mm part the large cups' lower rims reach 9.8 mm and the
-# fingertips 12.5 mm below the cups' centres, so centred at 17 mm, with the part lifted 3.5 mm
-# in the slide phase, they pass 2 mm over the guide's 6 mm walls (place_fixture.sdf), and they
-# bear on the faces from 7 mm up to the top (18 mm).
+  - shape: box            # top wall
+    size: [0.070, 0.030, 0.005]
+    pose: [0.0, 0.0, 0.0235, 0.0, 0.0, 0.0]
+    color: [0.78, 0.62, 0.30, 1.0]
+  - shape: box            # side wall at +y (a pinched face)
+    size: [0.070, 0.005, 0.016]
+    pose: [0.0, 0.0125, 0.013, 0.0, 0.0, 0.0]
+    color: [0.78, 0.62, 0.30, 1.0]
+  - shape: box            # side wall at -y (a pinched face)
+    size: [0.070, 0.005, 0.016]
+    pose: [0.0, -0.0125, 0.013, 0.0, 0.0, 0.0]
+    color: [0.78, 0.62, 0.30, 1.0]
+# The fingers close across y (yaw 90°, on the 70 x 26 mm side faces), over the centre, 20 mm up.
 grasp_point: [0.0, 0.0, 0.020]
 grasp_yaw_deg: 90.0
 grasp_width: 0.030
-# 0.24 kg, against the PCB's 0.05 kg the pinch phases were tuned on: twice their squeeze
-# (3 N from finger 3, 1.5 N from each of 1 and 2, held 3 N by friction; 6 N holds the block
-# through the transfer's accelerations).
+# 0.27 kg, against the PCB's 22 g the pinch phases were tuned on: three times their squeeze
+# once held (finger 3 4.5 mm of push-in, 9 N; 1 and 2 half of it each). Measured: at 2x it
+# slipped out at the transfer's start.
 grip_scale: 3.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:

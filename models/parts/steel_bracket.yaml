@@ -1,28 +1,41 @@
-# Steel L-bracket: Experiment 1 of Abe et al., "the heaviest, with an off-centre centre of mass"
-# (DESIGN.md §2.5). Modelled on a 10 mm-thick zinc-plated steel angle bracket (7.85 g/cm³):
-# a 60 x 40 x 10 mm base with a 10 mm upright leg 30 mm tall at its +x end. The leg puts the COM
-# 6.25 mm towards +x from the footprint centre, where the fingers close.
+# Steel bracket: Experiment 1 of Abe et al., "the heaviest, with an off-centre centre of mass"
+# (DESIGN.md §2.5). Modelled on a machined steel mounting block (7.85 g/cm³), 70 x 30 x 26 mm,
+# solid in its +x half and pocketed in its -x half (a 35 x 22 x 20 mm pocket open at the top
+# and at the -x end, between 4 mm side walls on a 6 mm floor): 0.308 kg, the heaviest part, its
+# COM 6.9 mm towards +x from the footprint centre, where the fingers close.
+# The pinched side faces are full-length and full-height, as on the brass block (see there for
+# why 70 mm long and 26 mm tall with this hand and guide).
 name: steel_bracket
-description: 60 x 40 x 30 mm steel L-bracket, 10 mm thick (0.25 kg), COM 6 mm off centre; 3-finger pinch across y
+description: 70 x 30 x 26 mm steel block, pocketed in one half (0.308 kg), COM 6.9 mm off centre; 3-finger pinch across y
 grasp_method: pinch_3
-mass: 0.251
-# Uniform steel: com as computed from the two legs (given to show it); inertia omitted, so it
-# is computed from the geometry.
-com: [0.00625, 0.0, 0.00875]
+mass: 0.308
+# Uniform steel: com and inertia omitted, computed from the geometry (the COM at x = +6.9 mm).
 geometry:
-  - shape: box            # base leg
-    size: [0.060, 0.040, 0.010]
-    pose: [0.0, 0.0, 0.005, 0.0, 0.0, 0.0]
+  - shape: box            # floor
+    size: [0.070, 0.030, 0.006]
+    pose: [0.0, 0.0, 0.003, 0.0, 0.0, 0.0]
     color: [0.62, 0.63, 0.66, 1.0]
-  - shape: box            # upright leg, x = 20..30 mm, z = 10..30 mm
-    size: [0.010, 0.040, 0.020]
-    pose: [0.025, 0.0, 0.020, 0.0, 0.0, 0.0]
+  - shape: box            # side wall at +y (a pinched face)
+    size: [0.070, 0.004, 0.020]
+    pose: [0.0, 0.013, 0.016, 0.0, 0.0, 0.0]
     color: [0.62, 0.63, 0.66, 1.0]
-# The fingers close across y (yaw 90°) on the two L-shaped side faces, at the base's
-# mid-thickness over the footprint centre (not over the COM).
-grasp_point: [0.0, 0.0, 0.005]
+  - shape: box            # side wall at -y (a pinched face)
+    size: [0.070, 0.004, 0.020]
+    pose: [0.0, -0.013, 0.016, 0.0, 0.0, 0.0]
+    color: [0.62, 0.63, 0.66, 1.0]
+  - shape: box            # the solid +x half between the walls
+    size: [0.035, 0.022, 0.020]
+    pose: [0.0175, 0.0, 0.016, 0.0, 0.0, 0.0]
+    color: [0.62, 0.63, 0.66, 1.0]
+# The fingers close across y (yaw 90°) on the side faces, 20 mm up, over the COM (x = 6.9 mm),
+# as a fitter would teach it. Measured: closed over the footprint centre, the offset's 21 mN m
+# pitched the block 8° in the grip while the slide pushed it on the guide's x wall; the pads'
+# changed readings then drove the slide away from the y wall (35 mm off the seat).
+grasp_point: [0.0069, 0.0, 0.020]
 grasp_yaw_deg: 90.0
-grasp_width: 0.040
+grasp_width: 0.030
+# 0.31 kg: three times the pinch phases' squeeze once held (as the brass block).
+grip_scale: 3.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:
   kind: color_blob

@@ -9,6 +9,7 @@ phases:
   - lift_pinch_3
   - approach_place_pinch_3
   - descend_to_guide_bottom_pinch_3
+  - rise_off_guide_bottom_pinch_3
   - slide_into_guide_corner_pinch_3
   - release_pinch_3
   - retreat_pinch_3
