@@ -442,9 +442,14 @@ phases:
     timeout: 2.0
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
-    description: push towards the guide's corner until it stops (after rise_off_guide_bottom_pinch_3)
+    description: push towards the guide's corner, 1 mm over the seat's bottom, until it stops
     reference: current
-    offset: [0, 0, 0, 0, 0, 0]
+    # 2 mm back down from rise_off_guide_bottom_pinch_3's 3 mm: 1 mm over the floor, the part
+    # cannot pivot in the pads on its bottom edge when the wall across the pinch axis stops it
+    # (the pads do not sense that wall: its push is a twist about their normals). Measured on
+    # the thin steel plate: slid 3 mm up, it pivoted 12 deg while the arm pushed on and landed
+    # 1.0-1.1 mm off the wall (2/5); 1 mm up: 0.28-0.55 mm (5/5).
+    offset: [0, 0, 0.002, 0, 0, 0]
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
@@ -460,8 +465,9 @@ phases:
     k_ff: 0
     f_hnd_tare: true
     # At rest against both walls the arm creeps (the pads relax) well above 3 mm/s for ~0.8 s;
-    # 8 mm/s is below the free pushing speed (70 mm/s) and above that creep.
-    eps_arm: 0.008
+    # 15 mm/s is below the free pushing speed (70 mm/s) and above that creep (8 mm/s let the
+    # arm push a stopped part on for 0.4 s, the PCB's slide ended 0.2 s later).
+    eps_arm: 0.015
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0

@@ -202,7 +202,7 @@ def test_paper_part_properties():
 
     plate = load_part("thin_steel_plate")  # thin sheet, uneven: no face for a cup
     assert plate.mass / _solid_volume(plate) == pytest.approx(7850, rel=0.02)
-    assert min(min(g.size) for g in plate.geometry if g.shape == "box") == pytest.approx(0.002)
+    assert plate.geometry[0].size[2] == pytest.approx(0.004)  # a 4 mm plate, bent
 
     peg = load_part("plastic_peg")
     assert peg.grasp_method == "pinch_2" and 0.006 <= peg.mass <= 0.01

@@ -168,4 +168,5 @@ def test_grip_scale_multiplies_the_holding_phases_set_points_only():
     assert held >= 2  # lift_pinch_3 and approach_place_pinch_3 at least
     close = dict(scaled.phases)["close_pinch_3"]
     assert close.f_fng_ref == dict(task.phases)["close_pinch_3"].f_fng_ref
-    assert dict(scaled.phases)["lift_pinch_3"].f_fng_ref == pytest.approx([0.00225, 0.00225, 0.0045])
+    lift = dict(scaled.phases)["lift_pinch_3"]
+    assert lift.f_fng_ref == pytest.approx([0.00225, 0.00225, 0.0045])

@@ -44,9 +44,10 @@ visual}``:
   the collision primitives only.
 
 ``grasp_point`` (required, 3, m, in P): for suction, the suction spot on an upward face (checked:
-on the surface, nothing within 1 mm above it); for pinch, the point between the fingers (checked:
-inside the bounding box; it may lie in a hollow part's void, its two contact points must be on
-the surface, see ``grasp_width``). ``grasp_yaw_deg``: rotation of the hand about the vertical at the grasp.
+on the surface, nothing within 1 mm above it); for pinch, the point between the fingers
+(checked: inside the bounding box; it may lie in a hollow part's void, its two contact points
+must be on the surface, see ``grasp_width``). ``grasp_yaw_deg``: rotation of the hand about the
+vertical at the grasp.
 ``grasp_width`` (m): pinch methods only, required there: the distance between the opposing
 contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). It must lie in
 :data:`GRASP_WIDTH_RANGE` (0.02..0.09 m, the widths the hand's fingers can pinch: they

@@ -233,7 +233,7 @@ class Task:
         return [n for n, _ in self.phases]
 
     def with_grip_scale(self, scale: float) -> "Task":
-        """This task with the holding phases' ``f_fng_ref`` times ``scale`` (a part's ``grip_scale``).
+        """This task with its holding phases' ``f_fng_ref`` times ``scale`` (the part's grip_scale).
 
         Our addition: the squeeze a pinch needs grows with the part's weight, while the phases
         (one library for every part) stay the same; the part file says how much harder to

@@ -24,10 +24,10 @@ line (:func:`parse_fault_option`). Nothing in the station or the controller chan
   - ``blocked_guide``: an obstacle in the place fixture's seat: a part (``part``, default
     :data:`BLOCKED_GUIDE_OBSTACLE`) standing on the seat's floor right under where the kitted
     part's grasp point goes (its frame's origin there), moved by ``offset`` [m] in the seat's
-    frame. The default is a 20 mm brass block (153 g, ``models/scene/obstacle_block.yaml``): low enough that a part carried over the
-    guide (25 mm above the seat) clears it, heavy enough to stay put; a second 30 mm resin case
-    was swept out of the seat by the approach instead, and a block in the guide's corner only
-    tilted the case (its centre stopped 9 mm high).
+    frame. The default is a 20 mm brass block (153 g, ``models/scene/obstacle_block.yaml``): low
+    enough that a part carried over the guide (25 mm above the seat) clears it, heavy enough to
+    stay put; a second 30 mm resin case was swept out of the seat by the approach instead, and a
+    block in the guide's corner only tilted the case (its centre stopped 9 mm high).
 
 A trigger is ``at: <time s>`` or ``on_phase: <phase name>`` (the first tick whose phase id is
 that phase: the controller's ``phase_id`` output, so the fault starts at the very tick the phase
