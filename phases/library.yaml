@@ -471,7 +471,7 @@ phases:
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0
-  rise_off_guide_bottom_pinch_3:
+  rise_off_guide_bottom_pinch_3: &rise_pinch
     <<: *guide_corner_pinch
     # Its own phase, before the slide (which tares f_hnd at entry): rising while sliding, the
     # pads unloaded from the touch-down during the slide's first 0.1 s, and under a heavy grip
@@ -501,7 +501,7 @@ phases:
     finish: hand
     min_duration: 0.05
 
-  release_pinch_3:
+  release_pinch_3: &release_pinch
     <<: *open_pinch
     # The first 0.2 s of open_pinch_3 (0.2 rad at 1 rad/s: the large cups' lips 11 mm off the
     # part's faces, whatever its width), then retreat_pinch_3 lifts while the same opening goes
@@ -511,7 +511,7 @@ phases:
     description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
     finish: arm
     min_duration: 0.2
-  retreat_pinch_3:
+  retreat_pinch_3: &retreat_pinch
     description: back 25 mm along the approach, clear of the part, still opening the fingers
     reference: current
     tool_point: palm
@@ -539,7 +539,7 @@ phases:
     <<: *close_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
     pinch_weights: [0.5, 0.5, 0]
-    q_d: [-0.5236, 0.6, -0.5236, 0.6, 0, -2.0944]
+    q_d: [-0.5236, 0.15, -0.5236, 0.15, 0, -2.0944]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
   lift_pinch_2: &lift_pinch_2
@@ -551,24 +551,32 @@ phases:
   approach_place_pinch_2:
     f_fng_ref: [0.0015, 0.0015, 0]
     <<: *approach_place_pinch
-    offset: [0.012, 0.012, 0.02, 0, 0, 90]
+    # offset_frame part: the yaw acts in the part's frame (z up), the grasp's (z down) turned
+    # over: -90 here is the pick's +90 (measured: +90 turned the hand 180° over the transfer).
+    offset: [0.012, 0.012, 0.02, 0, 0, -90]
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
   descend_to_guide_bottom_pinch_2:
     f_fng_ref: [0.0015, 0.0015, 0]
     <<: *guide_bottom_pinch
-    offset: [0.012, 0.012, 0, 0, 0, 90]
+    offset: [0.012, 0.012, 0, 0, 0, -90]
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
-  slide_into_guide_corner_pinch_2:
+  rise_off_guide_bottom_pinch_2:
+    <<: *rise_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
-    <<: *guide_corner_pinch
-    offset: [0, 0, 0, 0, 0, 90]
     pinch_weights: [0.5, 0.5, 0]
-    k_fd: [0, 0.5, 0, 0.5, 0, 0]
-    k_ff: [0, -1500, 0, -1500, 0, 0]
-  open_pinch_2:
-    <<: *open_pinch
+  slide_into_guide_corner_pinch_2:
+    # As for three fingers: the fingers hold their command, 1 mm over the seat's bottom (the
+    # offset is from the tool frame at entry, which already has the pinch's 90° yaw).
+    <<: *guide_corner_pinch
+    f_fng_ref: [0.0015, 0.0015, 0]
+    pinch_weights: [0.5, 0.5, 0]
+  release_pinch_2:
+    <<: *release_pinch
+    q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]
+  retreat_pinch_2:
+    <<: *retreat_pinch
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]

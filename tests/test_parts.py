@@ -205,7 +205,7 @@ def test_paper_part_properties():
     assert plate.geometry[0].size[2] == pytest.approx(0.004)  # a 4 mm plate, bent
 
     peg = load_part("plastic_peg")
-    assert peg.grasp_method == "pinch_2" and 0.006 <= peg.mass <= 0.01
+    assert peg.grasp_method == "pinch_2" and 0.02 <= peg.mass <= 0.06
 
 
 def _solid_volume(spec) -> float:
@@ -223,7 +223,7 @@ def test_half_extents_of_a_box_part():
     np.testing.assert_allclose(half_extents(load_part("brass_block")), [0.035, 0.015, 0.026])
 
 
-def test_computed_inertia_is_the_uniform_solid():
+def test_computed_inertia_is_the_uniform_solid(tmp_path):
     brass = load_part("brass_block")  # a hollow box: four walls, 5 mm thick
     m, a, b, c, t = brass.mass, 0.070, 0.030, 0.026, 0.005
     np.testing.assert_allclose(brass.com, [0, 0, c / 2], atol=1e-15)
@@ -237,7 +237,15 @@ def test_computed_inertia_is_the_uniform_solid():
     expected = box(m_o, a, b, c) - box(m_i, a, b - 2 * t, c - 2 * t)
     np.testing.assert_allclose(brass.inertia[:3], expected, rtol=1e-12)
     np.testing.assert_allclose(brass.inertia[3:], 0, atol=1e-18)
-    peg = load_part("plastic_peg")  # cylinder lying along x
+    data = _base("test_peg")  # a Ø14 x 40 mm POM peg: a cylinder lying along x
+    data.update(
+        mass=0.0087,
+        geometry=[{"shape": "cylinder", "size": [0.007, 0.04], "pose": [0, 0, 0.007, 0, 90, 0]}],
+        grasp_point=[0.0, 0.0, 0.007],
+        grasp_width=0.04,
+        grasp_yaw_deg=0.0,
+    )
+    peg = load_part(_write(tmp_path, data, "test_peg"))
     r, L, m = 0.007, 0.040, peg.mass
     np.testing.assert_allclose(peg.inertia[0], m * r * r / 2, rtol=1e-12)
     np.testing.assert_allclose(peg.inertia[1], m * (3 * r * r + L * L) / 12, rtol=1e-12)

@@ -6,6 +6,7 @@ phases:
   - lift_pinch_2
   - approach_place_pinch_2
   - descend_to_guide_bottom_pinch_2
+  - rise_off_guide_bottom_pinch_2
   - slide_into_guide_corner_pinch_2
-  - open_pinch_2
-  - retreat
+  - release_pinch_2
+  - retreat_pinch_2
