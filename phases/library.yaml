@@ -399,7 +399,7 @@ phases:
     qdot_max: 3.0
     min_duration: 0.1
     eps_arm: 0.01
-    eps_hnd: 0.1
+    eps_hnd: 0.3
     finish: both
     timeout: 2.0
   lift_pinch_3: &lift_pinch
@@ -428,6 +428,8 @@ phases:
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
+    a_max: 10.0
+    d_max: 8.0
   descend_to_guide_bottom_pinch_3: &guide_bottom_pinch
     <<: *lift_pinch
     description: lower the held part until it rests on the seat's bottom
@@ -446,15 +448,22 @@ phases:
     timeout: 2.0
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
-    description: rise 3 mm (the pads' rims clear the walls' tops) and push towards the guide's corner until it stops
+    description: push towards the guide's corner, 1 mm over the seat's bottom, until it stops
     reference: current
-    offset: [0, 0, -0.003, 0, 0, 0]
+    # 2 mm back down from rise_off_guide_bottom_pinch_3's 3 mm: 1 mm over the floor, the part
+    # cannot pivot in the pads on its bottom edge when the wall across the pinch axis stops it
+    # (the pads do not sense that wall: its push is a twist about their normals). Measured on
+    # the thin steel plate: slid 3 mm up, it pivoted 12 deg while the arm pushed on and landed
+    # 1.0-1.1 mm off the wall (2/5); 1 mm up: 0.28-0.55 mm (5/5).
+    offset: [0, 0, 0.002, 0, 0, 0]
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
-    # K_fh f = r_d at about 0.13 N of tared f_hnd (a light part pressed on a wall reads little);
-    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons).
-    K_fh: [0.5, 0.5, 0, 0, 0, 0]
+    # K_fh f = r_d at about 0.2 N of tared f_hnd (a light part pressed on a wall reads little);
+    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons). 0.5
+    # (0.1 N) chattered at ~20 Hz against the 6 mm walls (the PCB's standoffs' feet) and never
+    # came to rest.
+    K_fh: [0.25, 0.25, 0, 0, 0, 0]
     v_max: 0.08
     # The fingers hold their command (no grip regulation): f_hnd x, y then change only with
     # external loads; regulating, the grip's own imbalance (p1 + p2 - p3) swamps a wall's push.
@@ -462,11 +471,29 @@ phases:
     k_ff: 0
     f_hnd_tare: true
     # At rest against both walls the arm creeps (the pads relax) well above 3 mm/s for ~0.8 s;
-    # 8 mm/s is below the free pushing speed (70 mm/s) and above that creep.
-    eps_arm: 0.008
+    # 15 mm/s is below the free pushing speed (70 mm/s) and above that creep (8 mm/s let the
+    # arm push a stopped part on for 0.4 s, the PCB's slide ended 0.2 s later).
+    eps_arm: 0.015
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0
+  rise_off_guide_bottom_pinch_3: &rise_pinch
+    <<: *guide_corner_pinch
+    # Its own phase, before the slide (which tares f_hnd at entry): rising while sliding, the
+    # pads unloaded from the touch-down during the slide's first 0.1 s, and under a heavy grip
+    # (the 0.3 kg steel block at 3x squeeze) that read 0.5 N along the pinch axis after the
+    # tare, which drove the slide away from the wall (44 mm off the seat).
+    description: rise 3 mm off the seat's bottom (the pads' rims clear the walls' tops), the grip held
+    offset: [0, 0, -0.003, 0, 0, 0]
+    r_d: [0, 0, 0, 0, 0, 0]
+    K_fh: 0
+    K_xa: [10, 10, 30, 8, 8, 8]
+    f_hnd_tare: false
+    # |v_arm| < 10 mm/s: within 0.33 mm of the 3 mm (K_xa z 30), 0.1 s.
+    eps_arm: 0.01
+    settle_time: 0.02
+    min_duration: 0.04
+    finish: arm
   open_pinch_3: &open_pinch
     # Opening fast and wide flings the released board off the guide's walls (0.8-1.5 mm at
     # qdot_max 1.5-4 rad/s to -50 deg flex); too little opening drags it on the retreat (2 mm
@@ -480,13 +507,27 @@ phases:
     finish: hand
     min_duration: 0.05
 
-  retreat_pinch_3:
-    description: back 25 mm along the approach, clear of the part (open fingers)
+  release_pinch_3: &release_pinch
+    <<: *open_pinch
+    # The first 0.2 s of open_pinch_3 (0.2 rad at 1 rad/s: the large cups' lips 11 mm off the
+    # part's faces, whatever its width), then retreat_pinch_3 lifts while the same opening goes
+    # on (its q_d, qdot_max): the opening from a narrow grasp (the 30 mm brass block from -11 to
+    # -43 deg: 0.55 s) no longer holds the arm. At 4.5 mm push-in (3x squeeze) the pads leave
+    # the faces after 0.08 rad.
+    description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
+    finish: arm
+    min_duration: 0.2
+  retreat_pinch_3: &retreat_pinch
+    description: back 25 mm along the approach, clear of the part, still opening the fingers
     reference: current
     tool_point: palm
     offset: [0, 0, -0.025, 0, 0, 0]
+    q_d: [1.0472, -0.75, 1.0472, -0.75, 0, -0.75]
+    qdot_max: 1.0
     K_xa: [15, 15, 15, 10, 10, 10]
     eps_arm: 0.02
+    # The arm's retreat ends the cycle; the fingers may still be opening (towards the next part).
+    finish: arm
 
   # ------------------------------------------------------- two-finger pinch (1 and 2 face to face)
   approach_pick_pinch_2:
@@ -504,7 +545,7 @@ phases:
     <<: *close_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
     pinch_weights: [0.5, 0.5, 0]
-    q_d: [-0.5236, 0.6, -0.5236, 0.6, 0, -2.0944]
+    q_d: [-0.5236, 0.15, -0.5236, 0.15, 0, -2.0944]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
   lift_pinch_2: &lift_pinch_2
@@ -516,24 +557,32 @@ phases:
   approach_place_pinch_2:
     f_fng_ref: [0.0015, 0.0015, 0]
     <<: *approach_place_pinch
-    offset: [0.012, 0.012, 0.02, 0, 0, 90]
+    # offset_frame part: the yaw acts in the part's frame (z up), the grasp's (z down) turned
+    # over: -90 here is the pick's +90 (measured: +90 turned the hand 180° over the transfer).
+    offset: [0.012, 0.012, 0.02, 0, 0, -90]
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
   descend_to_guide_bottom_pinch_2:
     f_fng_ref: [0.0015, 0.0015, 0]
     <<: *guide_bottom_pinch
-    offset: [0.012, 0.012, 0, 0, 0, 90]
+    offset: [0.012, 0.012, 0, 0, 0, -90]
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
-  slide_into_guide_corner_pinch_2:
+  rise_off_guide_bottom_pinch_2:
+    <<: *rise_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
-    <<: *guide_corner_pinch
-    offset: [0, 0, 0, 0, 0, 90]
     pinch_weights: [0.5, 0.5, 0]
-    k_fd: [0, 0.5, 0, 0.5, 0, 0]
-    k_ff: [0, -1500, 0, -1500, 0, 0]
-  open_pinch_2:
-    <<: *open_pinch
+  slide_into_guide_corner_pinch_2:
+    # As for three fingers: the fingers hold their command, 1 mm over the seat's bottom (the
+    # offset is from the tool frame at entry, which already has the pinch's 90° yaw).
+    <<: *guide_corner_pinch
+    f_fng_ref: [0.0015, 0.0015, 0]
+    pinch_weights: [0.5, 0.5, 0]
+  release_pinch_2:
+    <<: *release_pinch
+    q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]
+  retreat_pinch_2:
+    <<: *retreat_pinch
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]

@@ -44,14 +44,19 @@ visual}``:
   the collision primitives only.
 
 ``grasp_point`` (required, 3, m, in P): for suction, the suction spot on an upward face (checked:
-on the surface, nothing within 1 mm above it); for pinch, the point between the fingers (checked:
-on or inside the part). ``grasp_yaw_deg``: rotation of the hand about the vertical at the grasp.
+on the surface, nothing within 1 mm above it); for pinch, the point between the fingers
+(checked: inside the bounding box; it may lie in a hollow part's void, its two contact points
+must be on the surface, see ``grasp_width``). ``grasp_yaw_deg``: rotation of the hand about the
+vertical at the grasp.
 ``grasp_width`` (m): pinch methods only, required there: the distance between the opposing
 contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). It must lie in
 :data:`GRASP_WIDTH_RANGE` (0.02..0.09 m, the widths the hand's fingers can pinch: they
 open up to 90 mm; the project brief sets the 20 mm lower bound), and the two contact
 points ``grasp_point ± grasp_width/2 · x_G`` must lie on the part's surface (within 0.5 mm).
-The surface checks are skipped when a collision primitive is a mesh.
+The surface checks are skipped when a collision primitive is a mesh. ``grip_scale`` (pinch only,
+0 < s ≤ 4, default 1): the multiple of the phases' squeeze (``f_fng_ref``) this part needs,
+e.g. for a part heavier than the PCB the pinch phases were tuned on
+(:meth:`~drake_kitting.controller.phases.Task.with_grip_scale`).
 
 ``visual_feature``: ``{kind, color_rgb, tolerance, min_area_px, max_area_px}`` with the names
 and meanings of ``drake_kitting.station.vision.FeatureSpec``: ``dark_blob`` = pixels with luma
@@ -180,6 +185,10 @@ class PartSpec:
     #: placed by guide contact (pushed into the corner); a part placed by the camera on the
     #: guide's mark is seated clear of the walls, which it must not touch on the way down.
     seat_clearance: float = num(0.0, nonnegative=True, max=0.01)
+    #: Pinch only: the multiple of the phase library's squeeze (every phase's ``f_fng_ref``,
+    #: eq. 4's set-point) this part needs, e.g. 2 for a part twice as heavy as the PCB the
+    #: library was tuned on. Part data, so that the same task and phases kit it.
+    grip_scale: float = num(1.0, positive=True, max=4.0)
 
 
 # --- finding and loading ----------------------------------------------------------------------
@@ -561,6 +570,8 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
             )
     elif spec.grasp_width is not None:
         raise InputError(file, "grasp_width", f"only for pinch methods, not {spec.grasp_method}")
+    if spec.grip_scale != 1.0 and not pinch:
+        raise InputError(file, "grip_scale", f"only for pinch methods, not {spec.grasp_method}")
     if not _inside(p, lo, hi, FRAME_TOLERANCE):
         raise InputError(
             file, "grasp_point", f"{_mm(p)} mm lies outside the bounding box {_box_mm(lo, hi)}"
@@ -578,8 +589,8 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
                 f"{d * 1e3:.2f} mm from the surface and {above * 1e3:.2f} mm from it 1 mm above",
             )
         return
-    if d > FRAME_TOLERANCE:
-        raise InputError(file, "grasp_point", f"{_mm(p)} mm is {d * 1e3:.2f} mm outside the part")
+    # Pinch: the point between the fingers may be in a hollow part's void (a tube, a channel);
+    # the bounding box above and the contact points below are what the grasp needs.
     R_PG = grasp_pose_in_part(spec).rotation()
     x_G = np.array(R_PG.matrix()[:, 0])
     for sign in (+1.0, -1.0):
