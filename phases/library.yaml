@@ -574,6 +574,73 @@ phases:
     <<: *guide_corner_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
     pinch_weights: [0.5, 0.5, 0]
+  # Placed by the camera on the guide's mark (as the 1 cm part): pushed into the guide's corner,
+  # a part held by two pads alone pivots about the line between them when the wall across that
+  # line stops it (the pads do not sense it: measured on the peg, 69° before the slide's timeout).
+  approach_guide_mark_pinch_2:
+    <<: *lift_pinch_2
+    description: the palm camera 130 mm above the given guide mark, the hand turned as at the seat
+    reference: mark
+    mark_grasp_yaw: true
+    # In the mark's frame (z up): turned over, and -90° about its vertical (the 2-finger pinch's
+    # closing axis y_P along the grasp's x_G, as at the seat). 130 mm, not the small cup's 80:
+    # the pinched part hangs 90-115 mm below the palm (at 80 mm it hit the fixture).
+    offset: [0, 0, 0.13, 180, 0, -90]
+    tool_point: camera
+    K_xa: [15, 15, 15, 10, 10, 10]
+    v_max: 1.2
+    a_max: 10.0
+    d_max: 8.0
+    eps_arm: 0.05
+    finish: arm
+  align_to_guide_mark_pinch_2:
+    <<: *lift_pinch_2
+    description: visual feedback (eq. 5, i_VFB = 1) until the mark is centred in the image
+    reference: current
+    offset: [0, 0, 0, 0, 0, 0]
+    i_VFB: 1
+    tool_point: camera
+    # Metres per pixel at 130 mm (f ~156 px).
+    K_cam: [0.00083, 0.00083, 0, 0, 0, 1.0]
+    K_xa: [15, 15, 0, 0, 0, 8]
+    eps_arm: 0.004
+    eps_hnd: 0.3
+    settle_time: 0.05
+    min_duration: 0.05
+    timeout: 2.0
+    finish: arm
+  approach_seat_by_mark_pinch_2:
+    <<: *lift_pinch_2
+    description: the pinch centre 15 mm straight above the seat as the camera found it
+    reference: place_by_mark
+    mark_grasp_yaw: true
+    mark_offset: [0, 0, 0.13, 180, 0, -90]
+    offset_frame: world
+    offset: [0, 0, 0.015, 0, 0, 90]
+    K_xa: [15, 15, 15, 10, 10, 10]
+    v_max: 0.8
+    eps_arm: 0.03
+    finish: arm
+  descend_to_seat_by_mark_pinch_2:
+    <<: *lift_pinch_2
+    # To the seat's height as given, not until a touch-down is felt: two pads facing each
+    # other across a horizontal line do not sense a vertical load in eq. (6) (their normals are
+    # horizontal; measured: the tared f_hnd z read -0.9 N with the peg on the seat, and the
+    # descent pushed it 9 mm off). The given pose's height error is then not corrected.
+    description: straight down to 0.5 mm over the seat as the camera found it
+    reference: place_by_mark
+    mark_grasp_yaw: true
+    mark_offset: [0, 0, 0.13, 180, 0, -90]
+    offset_frame: world
+    offset: [0, 0, 0.0005, 0, 0, 90]
+    K_xa: [12, 12, 12, 8, 8, 8]
+    k_fd: 0
+    k_ff: 0
+    v_max: 0.1
+    eps_arm: 0.003
+    settle_time: 0.02
+    timeout: 2.0
+    finish: arm
   release_pinch_2:
     <<: *release_pinch
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 
@@ -51,6 +52,18 @@ def test_small_part_experiment_2_conditions():
     print(record)
     _check(record)
     assert record.place_angle_error_deg <= 1.0
+
+
+def test_two_finger_pinch_part_kits_with_the_pinch_2_task():
+    """The fourth grasp method (the paper had no such part): fingers 1 and 2 face to face,
+    placed by the camera on the guide's mark; no pose errors (with the Experiment-2 place
+    error the held peg hides the mark from the palm camera: README)."""
+    record, trial = run_trial(TrialSpec(part="plastic_peg"))
+    print(record)
+    assert trial.controller.task.file == str(task_path("pinch_2"))
+    _check(record)
+    assert record.place_angle_error_deg <= 1.0
+    assert "align_to_guide_mark_pinch_2" in [p["name"] for p in record.phases]
 
 
 def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
@@ -162,3 +175,25 @@ def test_cli_run_writes_a_meshcat_replay_and_a_plot(tmp_path):
     text = html.read_text()
     assert "<html" in text.lower() and "animation" in text and len(text) > 100_000
     assert png.stat().st_size > 50_000
+
+
+def test_the_mark_is_looked_for_at_its_size_and_turn_in_the_tasks_mark_view():
+    """trial._mark_area_px / _mark_view_yaw: from the task's ``mark`` phase (stand-off, yaw)."""
+    from drake_kitting.config.part import load_part
+    from drake_kitting.controller.phases import load_task
+    from drake_kitting.kitting.trial import _mark_area_px, _mark_view_yaw
+    from drake_kitting.station.scenario import load_scenario
+
+    camera = load_scenario(None).camera
+    pinch_2 = load_task(task_path("pinch_2"))
+    small = load_task(task_path("small_suction"))
+    lo, hi = _mark_area_px(pinch_2, camera)
+    # Measured in the palm camera's image at the 2-finger pinch's 130 mm view: the bar 202 px,
+    # the held peg's dark edge 503 px (the larger one was taken for the mark before).
+    assert lo < 202 < hi < 503
+    lo_80, hi_80 = _mark_area_px(small, camera)
+    assert lo_80 / lo == pytest.approx((0.13 / 0.08) ** 2)
+    # The peg (grasp yaw 90°) is viewed with the hand turned -90° more: the bar at 0°; the 1 cm
+    # part (grasp yaw -90°, no extra turn) at -90°.
+    assert _mark_view_yaw(pinch_2, load_part("plastic_peg")) == pytest.approx(0.0)
+    assert _mark_view_yaw(small, load_part("resin_part_1cm")) == pytest.approx(-math.pi / 2)

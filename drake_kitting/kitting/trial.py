@@ -48,6 +48,7 @@ from drake_kitting.kitting.scoring import (
 from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
 from drake_kitting.paths import PHASES_DIR
 from drake_kitting.station.build import make_station
+from drake_kitting.station.camera import camera_info
 from drake_kitting.station.faults import (
     SCENE_FAULTS,
     FaultInjector,
@@ -159,11 +160,36 @@ def _true_mark_pose(station) -> RigidTransform:
 
 
 def _mark_view_yaw(task, part: PartSpec) -> float:
-    """The camera's turn about the mark's vertical in the task's mark phases [rad]."""
+    """The camera's turn about the mark's vertical in the task's mark phases [rad]: the part's
+    grasp yaw (``mark_grasp_yaw``) plus the offset's yaw (its rpy is Rz(yaw) Ry(pitch) Rx(roll),
+    so with no pitch the yaw is a turn about the mark's vertical, after turning over by roll)."""
     for _, phase in task.phases:
         if phase.reference == "mark":
-            return math.radians(part.grasp_yaw_deg) if phase.mark_grasp_yaw else 0.0
+            base = math.radians(part.grasp_yaw_deg) if phase.mark_grasp_yaw else 0.0
+            return base + math.radians(phase.offset[5])
     return 0.0
+
+
+#: The guide mark's bar (models/scene/place_fixture.sdf): 24 x 6 mm [m²].
+MARK_AREA = 0.024 * 0.006
+#: The mark's pixel area is looked for within these factors of its area as seen from the task's
+#: mark view (a dark pad or finger in the image is larger, a speck smaller).
+MARK_AREA_FACTORS = (0.5, 2.0)
+
+
+def _mark_area_px(task, camera) -> tuple[float, float]:
+    """[min, max] pixel area of the guide mark seen from the task's ``mark`` phase (its offset's
+    stand-off) by the nominal camera; the default range [20, 5000] if the task has none.
+    Measured: the 2-finger pinch looks at the mark from 130 mm with its dark cups in view; the
+    largest dark blob within [20, 5000] px was a cup (du +23 px, yaw -90°), not the bar (about
+    210 px, 55 px left of the centre)."""
+    for _, phase in task.phases:
+        if phase.reference == "mark":
+            height = float(np.linalg.norm(phase.offset[0:3]))
+            f = camera_info(camera).focal_x()
+            area = MARK_AREA * (f / height) ** 2
+            return MARK_AREA_FACTORS[0] * area, MARK_AREA_FACTORS[1] * area
+    return 20.0, 5000.0
 
 
 def _pick_view_height(task) -> float | None:
@@ -219,11 +245,12 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
         # Seen by a camera turned by ψ about the mark's vertical and looking down (R_M Rz(ψ)
         # Rx(π)), the bar lies at image angle +ψ: ψ = the grasp yaw where the task's mark
         # phases view it turned (``mark_grasp_yaw``), else 0.
+        mark_lo, mark_hi = _mark_area_px(task, scenario.camera)
         mark = FeatureSpec(
             kind="dark_blob",
             tolerance=60.0,
-            min_area_px=20.0,
-            max_area_px=5000.0,
+            min_area_px=mark_lo,
+            max_area_px=mark_hi,
             reference_px=centre,
             reference_yaw=wrap_half_pi(_mark_view_yaw(task, part)),
         )

@@ -16,6 +16,8 @@ geometry:
 grasp_point: [0.0, 0.0, 0.020]
 grasp_yaw_deg: 90.0
 grasp_width: 0.026
+# Placed by the camera on the guide mark (phases/tasks/pinch_2.yaml), clear of the walls.
+seat_clearance: 0.003
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:
   kind: color_blob
