@@ -48,3 +48,17 @@ def test_feature_not_seen_is_bad_part_input():
     part.visual_feature.color_rgb = [0.0, 0.0, 255.0]  # nothing blue in the picture
     with pytest.raises(InputError, match="visual_feature"):
         teach_feature(part, CAMERA)
+
+
+def test_taught_aim_is_de_aliased_across_focal_lengths():
+    """The blob centroid jumps by ~1 px as its edges cross pixel centres; the teach averages over
+    sub-pixel shifts. Without it the 1 cm part's aim spread 0.70 mm over these focal scales
+    (0.89 mm at 1.008 vs 0.35 at 1.0); with it 0.22 mm."""
+    part = load_part("resin_part_1cm")
+    half = math.radians(CAMERA.fov_y_deg) / 2.0
+    xs = []
+    for scale in (1.0, 1.008, 1.1, 1.2):
+        fov = math.degrees(2.0 * math.atan(math.tan(half) / scale))
+        taught = teach_feature(part, dataclasses.replace(CAMERA, fov_y_deg=fov))
+        xs.append(taught.X_PF.translation()[0])
+    assert max(xs) - min(xs) < 3e-4

@@ -53,6 +53,8 @@ TEACH_HEIGHT = 0.10
 #: Stop when the feature is centred within this many pixels (a PCB's many component edges make
 #: its centroid alias by about ±0.25 px under sub-pixel moves: 0.15 mm at 0.1 m).
 CENTRED_PX = 0.25
+#: Sub-pixel shifts [px] (each axis; their grid) over which the taught centroid is averaged.
+DEALIAS_PX = (-0.375, -0.125, 0.125, 0.375)
 _RENDERER = "teach_vtk"
 _CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
 
@@ -207,6 +209,28 @@ def teach_feature(
         # Move the aim so that the centroid comes to the optical axis (pinhole, at its depth).
         step = np.array([found.du * depth / focal[0], found.dv * depth / focal[1], 0.0])
         aim = aim + R.multiply(step)
+    # De-alias: the centroid of a rendered blob jumps by up to ~1 px as its edges cross pixel
+    # centres (the 1 cm part's taught aim moved 0.1..0.9 mm, 0.2..1.5 px, for camera focal
+    # scales 0.9..1.2, non-monotonically; its alignment in the cell, at another sub-pixel
+    # phase, then stopped that far from the taught aim). Average the centroid's offset from
+    # the optical axis over a grid of sub-pixel shifts of the part (each shift's own image
+    # motion, pinhole at `depth`, subtracted) and move the aim by that mean.
+    offsets = []
+    for a in DEALIAS_PX:
+        for b in DEALIAS_PX:
+            shift = np.array([a * depth / focal[0], b * depth / focal[1], 0.0])
+            # Aiming at aim + R·shift moves the feature's image by -(a, b) px.
+            seen, _ = scene.look(
+                scene.X_WC.translation() - (aim + R.multiply(shift) - R.col(2) * height), spec
+            )
+            renders += 1
+            if seen.valid:
+                offsets.append((seen.du + a, seen.dv + b))
+    if offsets:
+        mean_du, mean_dv = np.mean(offsets, axis=0)
+        aim = aim + R.multiply(
+            np.array([mean_du * depth / focal[0], mean_dv * depth / focal[1], 0.0])
+        )
     # F: on the centred camera's optical axis, at the grasp point's height (the camera is
     # `height` above it along -z_G, as at the view phase); `depth` is unused beyond the steps.
     p_PF = aim
