@@ -554,32 +554,6 @@ phases:
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
-  approach_place_pinch_2:
-    f_fng_ref: [0.0015, 0.0015, 0]
-    <<: *approach_place_pinch
-    # offset_frame part: the yaw acts in the part's frame (z up), the grasp's (z down) turned
-    # over: -90 here is the pick's +90 (measured: +90 turned the hand 180° over the transfer).
-    offset: [0.012, 0.012, 0.02, 0, 0, -90]
-    pinch_weights: [0.5, 0.5, 0]
-    k_fd: [0, 0.5, 0, 0.5, 0, 0]
-    k_ff: [0, -1500, 0, -1500, 0, 0]
-  descend_to_guide_bottom_pinch_2:
-    f_fng_ref: [0.0015, 0.0015, 0]
-    <<: *guide_bottom_pinch
-    offset: [0.012, 0.012, 0, 0, 0, -90]
-    pinch_weights: [0.5, 0.5, 0]
-    k_fd: [0, 0.5, 0, 0.5, 0, 0]
-    k_ff: [0, -1500, 0, -1500, 0, 0]
-  rise_off_guide_bottom_pinch_2:
-    <<: *rise_pinch
-    f_fng_ref: [0.0015, 0.0015, 0]
-    pinch_weights: [0.5, 0.5, 0]
-  slide_into_guide_corner_pinch_2:
-    # As for three fingers: the fingers hold their command, 1 mm over the seat's bottom (the
-    # offset is from the tool frame at entry, which already has the pinch's 90° yaw).
-    <<: *guide_corner_pinch
-    f_fng_ref: [0.0015, 0.0015, 0]
-    pinch_weights: [0.5, 0.5, 0]
   # Placed by the camera on the guide's mark (as the 1 cm part): pushed into the guide's corner,
   # a part held by two pads alone pivots about the line between them when the wall across that
   # line stops it (the pads do not sense it: measured on the peg, 69° before the slide's timeout).

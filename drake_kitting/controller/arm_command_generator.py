@@ -118,10 +118,8 @@ class ArmCommandGenerator(LeafSystem):
         if ramp_time is not None:
             v_max = min(v_max, max(p.a_max * ramp_time, 1e-3))
         if p.d_max > 0.0:
-            d0, d1, d2 = delta_x[0], delta_x[1], delta_x[2]
-            v_max = min(
-                v_max, max(math.sqrt(2.0 * p.d_max * math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)), 1e-3)
-            )
+            distance = math.hypot(delta_x[0], delta_x[1], delta_x[2])
+            v_max = min(v_max, max(math.sqrt(2.0 * p.d_max * distance), 1e-3))
         _limit(x, v_max, p.w_max)
         return x
 

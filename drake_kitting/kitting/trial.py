@@ -159,15 +159,20 @@ def _true_mark_pose(station) -> RigidTransform:
     return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
 
 
+def _first_phase(task, reference: str):
+    """The task's first phase with this ``reference``, or None."""
+    return next((phase for _, phase in task.phases if phase.reference == reference), None)
+
+
 def _mark_view_yaw(task, part: PartSpec) -> float:
     """The camera's turn about the mark's vertical in the task's mark phases [rad]: the part's
     grasp yaw (``mark_grasp_yaw``) plus the offset's yaw (its rpy is Rz(yaw) Ry(pitch) Rx(roll),
     so with no pitch the yaw is a turn about the mark's vertical, after turning over by roll)."""
-    for _, phase in task.phases:
-        if phase.reference == "mark":
-            base = math.radians(part.grasp_yaw_deg) if phase.mark_grasp_yaw else 0.0
-            return base + math.radians(phase.offset[5])
-    return 0.0
+    phase = _first_phase(task, "mark")
+    if phase is None:
+        return 0.0
+    base = math.radians(part.grasp_yaw_deg) if phase.mark_grasp_yaw else 0.0
+    return base + math.radians(phase.offset[5])
 
 
 #: The guide mark's bar (models/scene/place_fixture.sdf): 24 x 6 mm [m²].
@@ -183,21 +188,18 @@ def _mark_area_px(task, camera) -> tuple[float, float]:
     Measured: the 2-finger pinch looks at the mark from 130 mm with its dark cups in view; the
     largest dark blob within [20, 5000] px was a cup (du +23 px, yaw -90°), not the bar (about
     210 px, 55 px left of the centre)."""
-    for _, phase in task.phases:
-        if phase.reference == "mark":
-            height = float(np.linalg.norm(phase.offset[0:3]))
-            f = camera_info(camera).focal_x()
-            area = MARK_AREA * (f / height) ** 2
-            return MARK_AREA_FACTORS[0] * area, MARK_AREA_FACTORS[1] * area
-    return 20.0, 5000.0
+    phase = _first_phase(task, "mark")
+    if phase is None:
+        return 20.0, 5000.0
+    height = float(np.linalg.norm(phase.offset[0:3]))
+    area = MARK_AREA * (camera_info(camera).focal_x() / height) ** 2
+    return MARK_AREA_FACTORS[0] * area, MARK_AREA_FACTORS[1] * area
 
 
 def _pick_view_height(task) -> float | None:
     """The camera's stand-off in the task's first ``pick_view`` phase [m], or None."""
-    for _, phase in task.phases:
-        if phase.reference == "pick_view":
-            return float(np.linalg.norm(phase.offset[0:3]))
-    return None
+    phase = _first_phase(task, "pick_view")
+    return None if phase is None else float(np.linalg.norm(phase.offset[0:3]))
 
 
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
