@@ -107,3 +107,8 @@ def test_two_phases_at_rest_finish_one_after_the_other():
 def test_tick_benchmark_runs_and_reports_its_figures():
     samples = bench_tick.time_ticks(0, repeats=30, warmup=5)
     assert len(samples) == 30 and all(s > 0 for s in samples)
+
+
+def test_tick_benchmark_in_run_times_each_tick_of_long_advances():
+    samples = bench_tick.time_ticks_in_run(0, repeats=60, warmup=5, advance=0.01)
+    assert len(samples) == 60 and all(s > 0 for s in samples)

@@ -4,19 +4,20 @@ No physics, no rendering: the controller subsystem alone, with its inputs fixed 
 mid-task situation (arm moving near the home pose, pads pressed, a camera feature in view). A
 tick is what a real controller does every control period:
 
-1. ``Simulator.AdvanceTo`` one control period: every block's periodic update at that time, as
-   in a run (goal judgement; hand command generator; the abstraction's phase-entry latch; the
-   twist → joint-rate converter, which pulls the arm command generator, the abstraction and the
-   phase parameter extractor through their cached outputs);
+1. the Simulator's step to the next control period: every block's periodic update at that time
+   (goal judgement; hand command generator; the abstraction's phase-entry latch; the twist →
+   joint-rate converter, which pulls the arm command generator, the abstraction and the phase
+   parameter extractor through their cached outputs);
 2. the command outputs the station reads: arm joint rates, finger targets, suction valves,
    camera enable.
 
 Each tick advances the time and the state, so every cache is recomputed as in a run (except
 what genuinely did not change: the phase parameters between phase changes).
-The figures are conservative: each tick is its own ``AdvanceTo``, and the Simulator redetermines
-the witness functions at the end of every ``AdvanceTo`` (about 1 µs per Python LeafSystem, ~9 µs
-per tick here), which a run advancing 50 ms per call (``kitting/trial.py``) pays once per 50
-ticks; measured per step inside one ``AdvanceTo``, the every-term tick is ~10 µs shorter.
+The headline figures time the ticks as a run executes them: ``AdvanceTo`` 50 ms per call, as
+``kitting/trial.py`` does, each tick's end stamped by the Simulator's monitor
+(:func:`time_ticks_in_run`). The ``isolated`` figures make each tick its own ``AdvanceTo``
+(:func:`time_ticks`): conservative, as each call also redetermines the witness functions
+(about 1 µs per Python LeafSystem), which a run pays once per 50 ticks.
 Run ``python -m drake_kitting.controller.bench_tick`` for the figures (JSON on stdout).
 """
 
@@ -29,7 +30,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 
 from drake_kitting.controller.diagram import RAW_OUTPUTS, build_controller
 from drake_kitting.controller.phases import Phase, load_phase_library, make_task
@@ -131,10 +132,13 @@ def _stats(samples_s: list[float]) -> dict:
 
 
 def time_ticks(phase_index: int, repeats: int, warmup: int = 200) -> list[float]:
-    """Wall time [s] of each of ``repeats`` ticks (after ``warmup``) in benchmark phase k.
+    """Wall time [s] of each of ``repeats`` ticks (after ``warmup``) in benchmark phase k, as
+    isolated calls: each tick its own ``Simulator.AdvanceTo`` by one control period (every
+    block's periodic events at that time), then the command outputs the station reads.
 
-    A tick: ``Simulator.AdvanceTo`` by one control period (every block's periodic events at
-    that time, as in a run), then the command outputs the station reads."""
+    Conservative: each call also pays the Simulator's per-``AdvanceTo`` costs (its entry and
+    exit, and the witness functions' redetermination, ~1 µs per Python LeafSystem), which a
+    run advancing 50 ms per call pays once per 50 ticks (:func:`time_ticks_in_run`)."""
     controller, _, simulator, context = _build(phase_index)
     c = controller.diagram
     cc = c.GetMyContextFromRoot(context)
@@ -158,20 +162,60 @@ def time_ticks(phase_index: int, repeats: int, warmup: int = 200) -> list[float]
     return samples
 
 
+def time_ticks_in_run(
+    phase_index: int, repeats: int, warmup: int = 200, advance: float = 0.05
+) -> list[float]:
+    """Wall time [s] of each of ``repeats`` ticks (after ``warmup``) in benchmark phase k, as a
+    run executes them: ``Simulator.AdvanceTo`` in steps of ``advance`` (``kitting/trial.py``
+    advances 50 ms per call), each tick's end stamped by the Simulator's monitor, which first
+    evaluates the command outputs the station reads. A sample is the time from one tick's
+    stamp to the next: the Simulator's step (event collection, every block's periodic events,
+    cache invalidation), the command outputs, and, once per ``advance``, the ``AdvanceTo``
+    call's own costs."""
+    controller, _, simulator, context = _build(phase_index)
+    c = controller.diagram
+    cc = c.GetMyContextFromRoot(context)
+    evals = [c.GetOutputPort(n).Eval for n in RAW_OUTPUTS]
+    dt = controller.config.control_period
+    clock = time.perf_counter
+    stamps: list[float] = []
+    stamp = stamps.append
+
+    def monitor(root_context):
+        for port_eval in evals:
+            port_eval(cc)
+        stamp(clock())
+        return EventStatus.DidNothing()
+
+    simulator.set_monitor(monitor)
+    t_end = context.get_time() + (warmup + repeats + 1) * dt
+    while context.get_time() < t_end - 0.5 * dt:
+        simulator.AdvanceTo(min(context.get_time() + advance, t_end))
+    simulator.clear_monitor()
+    status = c.GetOutputPort("status").Eval(cc)
+    if status[0] != 0.0:
+        raise RuntimeError("benchmark phase ended; its inputs no longer exercise the tick")
+    ticks = [b - a for a, b in zip(stamps[:-1], stamps[1:], strict=True)]
+    return ticks[warmup : warmup + repeats]
+
+
 def bench_controller_tick(repeats: int = 3000) -> dict:
     """Median and spread [µs] of one controller tick; see the module docstring.
 
-    ``controller_tick_us_*``: the every-term phase (the costliest); ``..._vision``: a
-    visual-feedback phase; ``..._typical``: a contact phase of the shipped library
-    (``descend_to_part_large_cup``: r_d, K_fh, K_xa, suction).
+    ``controller_tick_us_*``: the every-term phase (the costliest), ticks as a run executes
+    them (:func:`time_ticks_in_run`); ``..._vision``: a visual-feedback phase;
+    ``..._typical``: a contact phase of the shipped library (``descend_to_part_large_cup``:
+    r_d, K_fh, K_xa, suction); ``controller_tick_us_isolated_*``: the every-term phase with
+    each tick its own ``AdvanceTo`` (:func:`time_ticks`, conservative).
     """
     out: dict = {"repeats": int(repeats)}
-    for key, k in (
-        ("controller_tick_us", 0),
-        ("controller_tick_us_vision", 1),
-        ("controller_tick_us_typical", 2),
+    for key, k, timer in (
+        ("controller_tick_us", 0, time_ticks_in_run),
+        ("controller_tick_us_vision", 1, time_ticks_in_run),
+        ("controller_tick_us_typical", 2, time_ticks_in_run),
+        ("controller_tick_us_isolated", 0, time_ticks),
     ):
-        for stat, value in _stats(time_ticks(k, repeats)).items():
+        for stat, value in _stats(timer(k, repeats)).items():
             out[f"{key}_{stat}"] = value
     return out
 

@@ -181,8 +181,12 @@ class GoalJudgement(LeafSystem):
         phase, start, status, _, _, arm_since0, hand_since0 = r[0:_STARTS].tolist()
         if status != RUNNING:
             return _DID_NOTHING
-        p = self._params.EvalAbstract(context).get_value()
         d = self._data.EvalAbstract(context).get_value()
+        # The parameters the abstract data were computed with are this block's input too (both
+        # are the extractor's output): read them from the bus, saving an evaluation per tick.
+        p = d.params
+        if p is None:  # a bus built by hand (tests)
+            p = self._params.EvalAbstract(context).get_value()
         t = context.get_time()
 
         camera_ok = p.i_VFB == 0.0 or d.camera_valid[0] > 0.5
