@@ -415,6 +415,15 @@ def test_grip_scale_is_for_pinch_parts_and_in_range(tmp_path):
     _bad(tmp_path, "grip_scale", "only for pinch methods", **suction)
 
 
+def test_place_residual_has_two_entries_within_5_mm(tmp_path):
+    part = load_part(_write(tmp_path, {**_base(), "place_residual": [0.001, -0.002]}))
+    assert part.place_residual == [0.001, -0.002] and part.place_residual_yaw_deg == 0.0
+    _bad(tmp_path, "place_residual", "expected shape 2", place_residual=[0.001])
+    _bad(tmp_path, "place_residual", "must be <= 0.005", place_residual=[0.006, 0.0])
+    _bad(tmp_path, "place_residual[0]", "finite", place_residual=[float("nan"), 0.0])
+    _bad(tmp_path, "place_residual_yaw_deg", "must be >= -5", place_residual_yaw_deg=-7.0)
+
+
 def test_missing_required_field(tmp_path):
     _bad(tmp_path, "mass", "missing required field", mass=_DELETE)
     _bad(tmp_path, "grasp_point", "missing required field", grasp_point=_DELETE)

@@ -57,6 +57,10 @@ The surface checks are skipped when a collision primitive is a mesh. ``grip_scal
 0 < s ≤ 4, default 1): the multiple of the phases' squeeze (``f_fng_ref``) this part needs,
 e.g. for a part heavier than the PCB the pinch phases were tuned on
 (:meth:`~drake_kitting.controller.phases.Task.with_grip_scale`).
+``place_residual`` ([x, y] m, each within ±5 mm, default 0) and ``place_residual_yaw_deg``
+(±5°, default 0): the place teach, where an error-free cycle leaves the part in its seat frame
+(measured by ``python -m drake_kitting.kitting.teach_place PART``); the upper system touches
+the place pose up by the opposite (``kitting/trial.py``).
 
 ``visual_feature``: ``{kind, color_rgb, tolerance, min_area_px, max_area_px}`` with the names
 and meanings of ``drake_kitting.station.vision.FeatureSpec``: ``dark_blob`` = pixels with luma
@@ -189,6 +193,13 @@ class PartSpec:
     #: eq. 4's set-point) this part needs, e.g. 2 for a part twice as heavy as the PCB the
     #: library was tuned on. Part data, so that the same task and phases kit it.
     grip_scale: float = num(1.0, positive=True, max=4.0)
+    #: The place teach (``kitting/teach_place.py``): where a cycle without pose or sensor
+    #: errors leaves the part in its seat, [x, y] in the seat frame [m], and its yaw there
+    #: [deg]. The upper system gives the place pose shifted by the opposite (``trial.py``), as a
+    #: cell's place position is touched up once per part type. For parts placed by the camera
+    #: on the guide's mark; a part pushed into the guide's corner is placed by the walls.
+    place_residual: list[float] = vec(2, min=-0.005, max=0.005)
+    place_residual_yaw_deg: float = num(0.0, min=-5.0, max=5.0)
 
 
 # --- finding and loading ----------------------------------------------------------------------

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import Value
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
@@ -90,6 +90,9 @@ class TrialSpec:
     camera: bool = True
     #: Injected faults, besides the scenario's (``station/faults.py``).
     faults: list[FaultSpec] = field(default_factory=list)
+    #: Give the place pose touched up by the part's taught place residual (False: as the
+    #: upper system believes it; the place teach itself, ``kitting/teach_place.py``).
+    place_touch_up: bool = True
 
 
 @dataclass
@@ -202,6 +205,14 @@ def _pick_view_height(task) -> float | None:
     return None if phase is None else float(np.linalg.norm(phase.offset[0:3]))
 
 
+def place_touch_up(part: PartSpec) -> RigidTransform:
+    """X_SS': the seat frame's touch-up by the part's taught place residual R (``place_residual``,
+    ``place_residual_yaw_deg``): R⁻¹, so that a part that lands at S' ∘ R is at S."""
+    x, y = (float(v) for v in part.place_residual)
+    R = RotationMatrix.MakeZRotation(math.radians(part.place_residual_yaw_deg))
+    return RigidTransform(R, [x, y, 0.0]).inverse()
+
+
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
@@ -278,10 +289,13 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     # fixture, believed at the same wrong pose).
     X_SM = nominal_seat.inverse() @ _true_mark_pose(station)
     given_mark = given_place @ X_SM
+    # The part's place teach (kitting/teach_place.py): the place pose shifted by the opposite of
+    # where an error-free cycle leaves the part; the mark stays where the fixture data put it.
+    X_place = given_place @ place_touch_up(part) if spec.place_touch_up else given_place
     c = controller.diagram
     for name, value in (
         ("pick_pose", given_pick),
-        ("place_pose", given_place),
+        ("place_pose", X_place),
         ("grasp_point", grasp_pose_in_part(part)),
         ("mark_pose", given_mark),
         ("feature_point", X_PF),
