@@ -66,11 +66,14 @@ phases:
     description: straight down onto the grasp point as the camera found it, until the pad's
       push-in balances the descent
     reference: pick_by_view
-    view_offset: [0, 0, -0.1, 0, 0, 0]
+    view_offset: [0, 0, -0.1, 0, 0, -15]  # the view's (view_part_small_cup)
     tool_point: finger_3_cup_small
     K_fh: [0, 0, 0.24, 0, 0, 0]
+    K_xa: [10, 10, 0, 16, 16, 16]
     suction: [finger_3_cup_small]
-    r_d: [0, 0, -0.15, 0, 0, 0]
+    # 0.08 m/s (the large cup's 0.15 twisted the 1 cm part 0.33-0.7 deg as the cup struck it,
+    # 10 mm off its centre of mass; 0.08: 0.18 deg).
+    r_d: [0, 0, -0.08, 0, 0, 0]
 
   suck_large_cup: &suck
     description: keep pressing gently until the cup reads sealed
@@ -212,7 +215,10 @@ phases:
   view_part_small_cup:
     description: the palm camera 100 mm above the part's taught feature, finger 3's cups down
     reference: pick_view
-    offset: [0, 0, -0.1, 0, 0, 0]
+    # Turned -15 deg about the optical axis (not +15: 0.2 s more turning from the start pose): the 1 cm bar then never lies along the pixel rows
+    # (aligned, its binary image's angle moved in ~1 deg steps and the alignment stopped up to
+    # 0.6 deg off). The part is taught in this view (kitting/teach.py, view_yaw).
+    offset: [0, 0, -0.1, 0, 0, -15]
     tool_point: camera
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
     K_xa: [15, 15, 15, 10, 10, 10]
@@ -255,11 +261,12 @@ phases:
     description: 15 mm straight above the grasp point as the camera found it (the given pick
       corrected by the alignment)
     reference: pick_by_view
-    view_offset: [0, 0, -0.1, 0, 0, 0]
+    view_offset: [0, 0, -0.1, 0, 0, -15]  # the view's (view_part_small_cup)
     offset: [0, 0, 0.008, 0, 0, 0]
     offset_frame: world
     tool_point: finger_3_cup_small
-    K_xa: [15, 15, 15, 10, 10, 10]
+    # Rotation 20: the view's 15 deg turn is undone here.
+    K_xa: [15, 15, 15, 20, 20, 20]
     eps_arm: 0.03
     v_max: 1.0
   approach_pick_by_view_large_cup:

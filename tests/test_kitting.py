@@ -197,3 +197,22 @@ def test_the_mark_is_looked_for_at_its_size_and_turn_in_the_tasks_mark_view():
     # part (grasp yaw -90°, no extra turn) at -90°.
     assert _mark_view_yaw(pinch_2, load_part("plastic_peg")) == pytest.approx(0.0)
     assert _mark_view_yaw(small, load_part("resin_part_1cm")) == pytest.approx(-math.pi / 2)
+
+
+def test_the_mark_bar_and_the_pick_view_are_turned_off_the_pixel_rows():
+    """The guide mark's bar is read from the fixture model (20° from the mark frame's x) and the
+    small-cup task's pick view turns the camera -15°: seen by cameras aligned to those frames,
+    neither the bar nor the 1 cm part lies along the pixel rows."""
+    from drake_kitting.controller.phases import load_task
+    from drake_kitting.kitting.trial import _mark_bar_yaw, _pick_view_yaw
+    from drake_kitting.station.build import make_station
+    from drake_kitting.station.scenario import load_scenario
+
+    station = make_station(load_scenario(None), camera=False)
+    assert math.degrees(_mark_bar_yaw(station)) == pytest.approx(20.0)
+    small = load_task(task_path("small_suction"))
+    assert math.degrees(_pick_view_yaw(small)) == pytest.approx(-15.0)
+    # The by-view phases refer to that same view (C = camera ∘ (pick ∘ X_PF ∘ view_offset)⁻¹).
+    for name, phase in small.phases:
+        if phase.reference == "pick_by_view":
+            assert phase.view_offset[5] == pytest.approx(-15.0), name

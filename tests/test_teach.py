@@ -62,3 +62,30 @@ def test_taught_aim_is_de_aliased_across_focal_lengths():
         taught = teach_feature(part, dataclasses.replace(CAMERA, fov_y_deg=fov))
         xs.append(taught.X_PF.translation()[0])
     assert max(xs) - min(xs) < 3e-4
+
+
+def test_view_turned_off_the_pixel_rows_teaches_the_same_aim_at_every_focal_length():
+    """Viewed along the pixel rows, the 1 cm bar's binary edges flip whole rows at once; turned
+    -15° about the optical axis (its task's view), its aim spreads ~0.01 mm over focal scales
+    (0.28 mm unturned) and its image angle is the unturned one minus the turn."""
+    part = load_part("resin_part_1cm")
+    half = math.radians(CAMERA.fov_y_deg) / 2.0
+    straight = teach_feature(part, CAMERA)
+    xs, yaws = [], []
+    for scale in (0.8, 1.0, 1.008, 1.2):
+        fov = math.degrees(2.0 * math.atan(math.tan(half) / scale))
+        camera = dataclasses.replace(CAMERA, fov_y_deg=fov)
+        taught = teach_feature(part, camera, view_yaw=math.radians(-15.0))
+        xs.append(taught.X_PF.translation()[0])
+        yaws.append(math.degrees(taught.yaw))
+        # X_PF keeps the grasp frame's axes whatever the view's turn.
+        assert (
+            taught.X_PF.rotation()
+            .InvertAndCompose(straight.X_PF.rotation())
+            .IsNearlyIdentity(1e-12)
+        )
+    assert max(xs) - min(xs) < 5e-5
+    # The image angle (a major axis: modulo 180°) is the unturned one plus 15°.
+    assert all(
+        abs((y - math.degrees(straight.yaw) - 15.0 + 90.0) % 180.0 - 90.0) < 0.1 for y in yaws
+    )

@@ -46,7 +46,7 @@ from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package
 from drake_kitting.station.camera import camera_info
 from drake_kitting.station.scenario import CameraConfig
-from drake_kitting.station.vision import FeatureSpec, extract_features
+from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_half_pi
 
 #: Camera height above the feature while teaching [m].
 TEACH_HEIGHT = 0.10
@@ -172,15 +172,23 @@ def optical_centre(camera: CameraConfig) -> tuple[float, float]:
 
 
 def teach_feature(
-    part: PartSpec, camera: CameraConfig, height: float = TEACH_HEIGHT, max_renders: int = 8
+    part: PartSpec,
+    camera: CameraConfig,
+    height: float = TEACH_HEIGHT,
+    max_renders: int = 8,
+    view_yaw: float = 0.0,
 ) -> TaughtFeature:
     """Render ``part`` on the belt and centre the palm camera on its feature (see module doc).
 
+    ``view_yaw`` [rad]: the camera turned about its optical axis from the grasp frame's axes,
+    as the task's view phase turns it (its offset's yaw); the taught yaw is the feature's
+    image angle in that view. ``X_PF`` keeps the grasp frame's axes.
     Raises :class:`InputError` naming the part file's ``visual_feature`` when the feature is not
     found in the part's own picture (a part file whose feature cannot be seen is bad input).
     """
     X_PG = grasp_pose_in_part(part)
-    R = X_PG.rotation()
+    R_G = X_PG.rotation()
+    R = R_G @ RotationMatrix.MakeZRotation(view_yaw)  # the camera's axes
     g_z = float(X_PG.translation()[2])
     # The camera is fixed in world, looking down along the grasp frame's approach axis (+z_C =
     # z_G); the part is moved under it: the same relative views as moving the camera, and the
@@ -215,7 +223,7 @@ def teach_feature(
     # phase, then stopped that far from the taught aim). Average the centroid's offset from
     # the optical axis over a grid of sub-pixel shifts of the part (each shift's own image
     # motion, pinhole at `depth`, subtracted) and move the aim by that mean.
-    offsets = []
+    offsets, yaws = [], []
     for a in DEALIAS_PX:
         for b in DEALIAS_PX:
             shift = np.array([a * depth / focal[0], b * depth / focal[1], 0.0])
@@ -226,6 +234,7 @@ def teach_feature(
             renders += 1
             if seen.valid:
                 offsets.append((seen.du + a, seen.dv + b))
+                yaws.append(wrap_half_pi(seen.dyaw - found.dyaw))
     if offsets:
         mean_du, mean_dv = np.mean(offsets, axis=0)
         aim = aim + R.multiply(
@@ -234,9 +243,11 @@ def teach_feature(
     # F: on the centred camera's optical axis, at the grasp point's height (the camera is
     # `height` above it along -z_G, as at the view phase); `depth` is unused beyond the steps.
     p_PF = aim
+    # The yaw de-aliased likewise: the mean over the shifts (each near the centred render's).
+    yaw = found.dyaw + spec.reference_yaw + (float(np.mean(yaws)) if yaws else 0.0)
     return TaughtFeature(
-        X_PF=RigidTransform(R, p_PF),
-        yaw=float(found.dyaw + spec.reference_yaw),
+        X_PF=RigidTransform(R_G, p_PF),
+        yaw=float(yaw),
         yaw_defined=bool(found.yaw_defined),
         area_px=float(found.area_px),
         renders=renders,

@@ -162,6 +162,25 @@ def _true_mark_pose(station) -> RigidTransform:
     return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
 
 
+def _mark_bar_yaw(station) -> float:
+    """The guide mark's bar turn about the mark frame's vertical [rad], read from the fixture
+    model (``guide_mark_visual`` in ``models/scene/place_fixture.sdf``)."""
+    plant = station.plant
+    fixture = plant.GetModelInstanceByName("place_fixture")
+    frame = plant.GetFrameByName("guide_mark", fixture)
+    inspector = station.scene_graph.model_inspector()
+    for body_index in plant.GetBodyIndices(fixture):
+        body = plant.get_body(body_index)
+        for geometry in plant.GetVisualGeometriesForBody(body):
+            if inspector.GetName(geometry).endswith("guide_mark_visual"):
+                X_BM = frame.GetFixedPoseInBodyFrame()
+                X_MV = X_BM.inverse() @ body.body_frame().GetFixedPoseInBodyFrame()
+                X_MV = X_MV @ inspector.GetPoseInFrame(geometry)
+                R = X_MV.rotation().matrix()
+                return math.atan2(R[1, 0], R[0, 0])
+    raise RuntimeError("the place fixture has no guide_mark_visual")
+
+
 def _first_phase(task, reference: str):
     """The task's first phase with this ``reference``, or None."""
     return next((phase for _, phase in task.phases if phase.reference == reference), None)
@@ -203,6 +222,13 @@ def _pick_view_height(task) -> float | None:
     """The camera's stand-off in the task's first ``pick_view`` phase [m], or None."""
     phase = _first_phase(task, "pick_view")
     return None if phase is None else float(np.linalg.norm(phase.offset[0:3]))
+
+
+def _pick_view_yaw(task) -> float:
+    """The camera's turn about its optical axis in the task's first ``pick_view`` phase (its
+    offset's yaw) [rad], or 0."""
+    phase = _first_phase(task, "pick_view")
+    return 0.0 if phase is None else math.radians(phase.offset[5])
 
 
 def place_touch_up(part: PartSpec) -> RigidTransform:
@@ -249,15 +275,16 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     part_feature = feature_spec(part)
     view = _pick_view_height(task)
     if spec.camera and view is not None:
-        taught = teach_feature(part, scenario.camera, height=view)
+        taught = teach_feature(part, scenario.camera, height=view, view_yaw=_pick_view_yaw(task))
         X_PF = taught.X_PF
         part_feature.reference_yaw = taught.yaw
     if spec.camera:
         centre = list(optical_centre(scenario.camera))
-        # The guide mark: a black bar along the fixture's x (models/scene/place_fixture.sdf).
-        # Seen by a camera turned by ψ about the mark's vertical and looking down (R_M Rz(ψ)
-        # Rx(π)), the bar lies at image angle +ψ: ψ = the grasp yaw where the task's mark
-        # phases view it turned (``mark_grasp_yaw``), else 0.
+        # The guide mark: a black bar turned by β from the mark frame's x
+        # (models/scene/place_fixture.sdf). Seen by a camera turned by ψ about the mark's
+        # vertical and looking down (R_M Rz(ψ) Rx(π)), the bar lies at image angle ψ − β:
+        # ψ = the grasp yaw where the task's mark phases view it turned (``mark_grasp_yaw``)
+        # plus the phase offset's yaw.
         mark_lo, mark_hi = _mark_area_px(task, scenario.camera)
         mark = FeatureSpec(
             kind="dark_blob",
@@ -265,7 +292,7 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
             min_area_px=mark_lo,
             max_area_px=mark_hi,
             reference_px=centre,
-            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part)),
+            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - _mark_bar_yaw(station)),
         )
         part_feature.reference_px = centre
         # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
