@@ -324,6 +324,7 @@ phases:
     description: over the seat as the camera found it (the given place corrected by the mark),
       15 mm up
     reference: place_by_mark
+    level: true  # the camera saw no tilt; the given one is no better than none
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     # Straight above in world: a tilt in the given place pose must not move the stand-off
@@ -341,6 +342,7 @@ phases:
     description: straight down onto the seat as the camera found it, until the part rests on
       it (the tared force balances the descent)
     reference: place_by_mark
+    level: true  # the camera saw no tilt; the given one is no better than none
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     tool_point: finger_3_cup_small
@@ -600,6 +602,7 @@ phases:
     <<: *lift_pinch_2
     description: the pinch centre 15 mm straight above the seat as the camera found it
     reference: place_by_mark
+    level: true  # the camera saw no tilt; the given one is no better than none
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.13, 180, 0, -90]
     offset_frame: world
@@ -616,6 +619,7 @@ phases:
     # descent pushed it 9 mm off). The given pose's height error is then not corrected.
     description: straight down to 0.5 mm over the seat as the camera found it
     reference: place_by_mark
+    level: true  # the camera saw no tilt; the given one is no better than none
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.13, 180, 0, -90]
     offset_frame: world

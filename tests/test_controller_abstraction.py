@@ -261,6 +261,46 @@ def test_offset_frame_world_stands_off_straight_up(plant):
     assert np.linalg.norm(along - (X_target_p - p_WP)) > 1e-4
 
 
+def test_level_drops_roll_and_pitch_keeping_the_heading():
+    """abstraction.level: the least rotation that puts the approach axis on the vertical."""
+    from drake_kitting.controller.abstraction import level
+
+    X = RigidTransform(RollPitchYaw(math.pi + 0.026, -0.017, 0.5), [0.4, 0.1, 0.03])
+    L = level(X)
+    R = L.rotation().matrix()
+    assert np.allclose(R[:, 2], [0.0, 0.0, -1.0], atol=1e-12)
+    assert np.allclose(L.translation(), X.translation(), atol=0.0)
+    # The least rotation: by the tilt itself (acos of the approach axis' vertical part).
+    tilt = math.acos(-X.rotation().matrix()[2, 2])
+    assert L.rotation().InvertAndCompose(X.rotation()).ToAngleAxis().angle() == pytest.approx(tilt)
+    # The heading: the x axis' bearing, to second order in the tilt (3e-4 rad here).
+    bearing = [math.atan2(M.rotation().matrix()[1, 0], M.rotation().matrix()[0, 0]) for M in (X, L)]
+    assert abs(bearing[1] - bearing[0]) < 5e-4
+    flat = RigidTransform(RollPitchYaw(math.pi, 0.0, 0.5), [0.4, 0.1, 0.03])
+    assert level(flat).rotation().InvertAndCompose(flat.rotation()).IsNearlyIdentity(1e-12)
+
+
+def test_level_phase_targets_the_given_place_without_its_tilt(plant):
+    """A ``level`` phase's target: the given place ∘ grasp, turned upright about its origin."""
+    from drake_kitting.controller.abstraction import level
+
+    p = params(reference="place", tool_point="palm", level=True)
+    block, context = make(plant, p)
+    target = level(PLACE @ GRASP)
+    X_WP = palm_pose(plant)
+    assert np.allclose(
+        out(block, context, "pose_error")[0:3],
+        target.translation() - X_WP.translation(),
+        atol=1e-12,
+    )
+    e = out(block, context, "pose_error")[3:6]
+    R_err = target.rotation().multiply(X_WP.rotation().inverse())
+    aa = R_err.ToAngleAxis()
+    assert np.allclose(e, aa.angle() * aa.axis(), atol=1e-9)
+    tilted = out(*make(plant, params(reference="place", tool_point="palm")), "pose_error")
+    assert np.linalg.norm(tilted[3:6] - e) > 0.01  # PLACE's 0.02 rad pitch, dropped
+
+
 def test_camera_enable_selects_the_feature():
     mark = params(i_VFB=1)
     part = params(i_VFB=1, camera_feature="part")

@@ -92,6 +92,20 @@ def rotation_vector(R) -> list[float]:
     return [k * wx, k * wy, k * wz]
 
 
+def level(X: RigidTransform) -> RigidTransform:
+    """X turned about its origin by the least rotation that makes its z axis vertical (±z_W,
+    whichever is nearer): roll and pitch dropped, heading kept (phase ``level``)."""
+    z = X.rotation().matrix()[:, 2]
+    down = np.array([0.0, 0.0, -1.0 if z[2] < 0.0 else 1.0])
+    axis = np.cross(z, down)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:
+        return X
+    angle = math.atan2(s, float(np.dot(z, down)))
+    R = RotationMatrix(AngleAxis(angle, axis / s))
+    return RigidTransform(R @ X.rotation(), X.translation())
+
+
 def _mul(R, v):
     """R v for a 3x3 nested list R and a 3-sequence v (plain floats: cheaper than NumPy)."""
     x, y, z = v
@@ -516,6 +530,8 @@ class Abstraction(LeafSystem):
                     X_target = given @ p.X_RT @ X_PG
                 else:
                     X_target = self._offset(given @ X_PG, p)
+            if p.level:
+                X_target = level(X_target)
             R_target = X_target.rotation().matrix()
             e[_I_R : _I_R + 9] = R_target.ravel()
             e[_I_P : _I_P + 3] = X_target.translation()

@@ -192,6 +192,8 @@ class PhaseParameters:
     offset_in_world: bool = False
     #: The mark's frame is turned by the part's grasp yaw (reference mark, place_by_mark).
     mark_grasp_yaw: bool = False
+    #: The target is levelled: its approach axis turned onto the vertical (phases.py, ``level``).
+    level: bool = False
     # Which terms are active (skip work for zero terms).
     use_fh: bool = True
     use_xa: bool = True
@@ -260,6 +262,7 @@ class PhaseParameters:
             X_mark_offset=_pose6(phase.mark_offset),
             X_view_offset=_pose6(phase.view_offset),
             mark_grasp_yaw=bool(phase.mark_grasp_yaw),
+            level=bool(phase.level),
             offset_in_part=phase.offset_frame == "part",
             offset_in_world=phase.offset_frame == "world",
             tool_kind=kind,

@@ -148,6 +148,11 @@ class Phase:
       ``mark_offset``, turned about its vertical by the part's grasp yaw: the camera looks at the
       mark with the hand turned as it will be at the place, so that the hand need not turn
       between the mark and the seat.
+    * ``level`` (our addition): the target tool pose is levelled, its approach axis turned onto
+      the vertical, keeping its heading: the given pose's roll and pitch are dropped. For a
+      by-mark place: the camera corrects position and yaw but cannot see a tilt, and the given
+      tilt is as uncertain as the true one (a 1.5° error landed the 1 cm part's far end first
+      and it pivoted 1.3 mm as it went flat).
     * ``camera_feature``: what a vision phase (i_VFB = 1) looks for: ``mark`` (the guide mark)
       or ``part`` (the part's own visual feature, from its part file).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
@@ -193,6 +198,7 @@ class Phase:
     mark_offset: list[float] = vec(6)
     view_offset: list[float] = vec(6)
     mark_grasp_yaw: bool = False
+    level: bool = False
     camera_feature: str = field(default="mark", metadata={"choices": CAMERA_FEATURES})
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
