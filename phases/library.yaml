@@ -116,7 +116,7 @@ phases:
 
   approach_place_large_cup: &approach_place_suction
     description: over the given seat, 24 mm off the guide's walls (more than the pick and place
-      errors together), 25 mm above (clear of the 12 mm walls)
+      errors together), 25 mm above (clear of the 6 mm walls, 12 mm when chosen)
     reference: place
     offset_frame: part
     offset: [0.016, 0.016, 0.025, 0, 0, 0]
@@ -165,13 +165,19 @@ phases:
     # A light press (2 mm/s against K_fh 0.05) and a firm push (0.04 against 0.5): pressed at
     # 5 mm/s and pushed against 0.8 the case stalled on the floor's friction up to 1.4 mm short
     # of a wall (Experiment 2, 5 seeds: 0.6-1.4 mm before, 0.14-0.18 mm after).
-    # Faster towards -y (0.06 against 0.4): a wall's push on the case resting on the seat barely
-    # tilts the cup (the seat carries the moment), so once at the -x wall the arm drives on and
-    # the cup slips on the case top (8-9 N, the cup's friction limit) in the direction the arm
-    # moves; at 0.04/0.04 that left 3.5 N towards -y against 0.3 x 9 N of wall friction and the
-    # case stalled 4-7 mm short of the -y wall (Monte Carlo seed 0: draws 3, 5, 16). Faster in y
-    # the slip, and the force, turn towards -y (seed 0: draws 0-9 10/10, was 8/10; 0-29 30/30).
-    r_d: [-0.04, -0.06, -0.002, 0, 0, 0]
+    # Faster towards -y (0.08 against 0.4: the y push stops at a tared f_hnd y of 0.2, x at 0.08).
+    # With the first version's 12 mm walls a wall's push on the case barely tilted the cup, the
+    # arm drove on at the -x wall and the cup slipped on the case top towards the arm's travel;
+    # 0.06 (not 0.04) turned that slip towards -y (Monte Carlo seed 0: 30/30, was 8/10 over
+    # 0-9). On the 6 mm walls (lowered for the pinch parts) the -x wall's push does tilt the
+    # cup: f_hnd x settles near 0.08 and the x drive stops, no slip, so the case is dragged along
+    # the -x wall by the cup's tilt alone. That drag (floor and wall friction) reads f_hnd y
+    # 0.10-0.13, close to 0.06's stop at 0.15: the arm slowed below eps_arm while the case was
+    # still sliding (seed 0 draw 29: 10 mm short of the -y wall; draws 10, 16, 24, 29 not
+    # seated, 2.2-9.3 mm: 26/30). At 0.08 that drag leaves 25-30 mm/s and the case reaches the
+    # wall: seed 0 30/30 (error p95 0.60 mm, max 0.81; cycle p95 3.55 s, was 3.54 s with the
+    # stalled ones), seed 1 20/20 (0.67, 0.78 mm; 3.61 s).
+    r_d: [-0.04, -0.08, -0.002, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
     K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
     f_hnd_tare: true
