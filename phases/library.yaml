@@ -174,16 +174,21 @@ phases:
     # the -x wall by the cup's tilt alone. That drag (floor and wall friction) reads f_hnd y
     # 0.10-0.13, close to 0.06's stop at 0.15: the arm slowed below eps_arm while the case was
     # still sliding (seed 0 draw 29: 10 mm short of the -y wall; draws 10, 16, 24, 29 not
-    # seated, 2.2-9.3 mm: 26/30). At 0.08 that drag leaves 25-30 mm/s and the case reaches the
-    # wall: seed 0 30/30 (error p95 0.60 mm, max 0.81; cycle p95 3.55 s, was 3.54 s with the
-    # stalled ones), seed 1 20/20 (0.67, 0.78 mm; 3.61 s).
+    # seated, 2.2-9.3 mm: 26/30). At 0.08 that drag leaves 25-40 mm/s and the case reaches the
+    # wall: seed 0 30/30 (error p95 0.60 mm, max 0.81), seed 1 20/20 (0.67, 0.78 mm).
     r_d: [-0.04, -0.08, -0.002, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
     K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
-    eps_arm: 0.012
+    # 16 mm/s (12 before): in the corner the x reading can saturate at 0.05-0.06, short of the
+    # 0.08 that stops the x drive (the cup slips on the case top), and the arm crept on at
+    # 9-19 mm/s, about 12, for up to 0.8 s (seed 0 draw 37: slide 1.51 s, cycle 4.20 s; draws
+    # 0-59 cycle p95 3.69 s). The case is dragged along a wall at 25-40 mm/s, well above 16.
+    # Seed 0 draws 0-59: 60/60, error p50/p95/max 0.24/0.60/0.72 mm (0.36/0.73/0.91 at 12),
+    # cycle 3.33/3.54/3.65 s; seed 1 draws 0-19: 20/20, 0.36/0.75/0.78 mm, 3.33/3.55/3.56 s.
+    eps_arm: 0.016
     settle_time: 0.04
     min_duration: 0.15
     timeout: 2.0
