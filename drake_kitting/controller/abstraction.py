@@ -225,6 +225,14 @@ class AbstractData:
         other.params = self.params  # read-only, the extractor's
         return other
 
+    def phase_parameters(self, eval_params, context):
+        """The phase parameters these data were computed with: every block's own
+        ``phase_parameters`` input carries the same (the extractor's output), so reading them
+        here saves an evaluation per tick. A bus built by hand (tests) has none:
+        ``eval_params(context)``'s then."""
+        p = self.params
+        return p if p is not None else eval_params(context).get_value()
+
     @property
     def R_WP(self) -> np.ndarray:
         return self.X_WP_matrix[0:3, 0:3]

@@ -61,11 +61,7 @@ class ArmCommandGenerator(LeafSystem):
 
     def _calc(self, context, output) -> None:
         d = self._eval_data(context).get_value()
-        # The parameters the abstract data were computed with are this block's input too (both
-        # are the extractor's output): read them from the bus, saving an evaluation per tick.
-        p = d.params
-        if p is None:  # a bus built by hand (tests)
-            p = self._eval_params(context).get_value()
+        p = d.phase_parameters(self._eval_params, context)
         qdot_cmd = self._eval_qdot_cmd(context) if p.use_hv else None
         ramp_time = None
         if p.a_max > 0.0:

@@ -182,11 +182,7 @@ class GoalJudgement(LeafSystem):
         if status != RUNNING:
             return _DID_NOTHING
         d = self._data.EvalAbstract(context).get_value()
-        # The parameters the abstract data were computed with are this block's input too (both
-        # are the extractor's output): read them from the bus, saving an evaluation per tick.
-        p = d.params
-        if p is None:  # a bus built by hand (tests)
-            p = self._params.EvalAbstract(context).get_value()
+        p = d.phase_parameters(self._params.EvalAbstract, context)
         t = context.get_time()
 
         camera_ok = p.i_VFB == 0.0 or d.camera_valid[0] > 0.5

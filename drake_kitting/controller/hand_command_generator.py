@@ -110,11 +110,7 @@ class HandCommandGenerator(LeafSystem):
     def _update(self, context, discrete_state) -> None:
         # The update's output starts as a copy of the state: read it, write it in place.
         d = self._eval_data(context).get_value()
-        # The parameters the abstract data were computed with are this block's input too (both
-        # are the extractor's output): read them from the bus, saving an evaluation per tick.
-        p = d.params
-        if p is None:  # a bus built by hand (tests)
-            p = self._eval_params(context).get_value()
+        p = d.phase_parameters(self._eval_params, context)
         get = discrete_state.get_mutable_value
         x_arr = get(self._s_int)
         q_arr = get(self._s_q)

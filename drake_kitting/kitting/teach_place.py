@@ -50,6 +50,9 @@ def main(argv=None) -> int:
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except RuntimeError as e:  # the cycle did not finish: nothing to teach
+        print(f"error: {e}", file=sys.stderr)
+        return 1
     print(f"place_residual: [{x:.6f}, {y:.6f}]")
     print(f"place_residual_yaw_deg: {yaw:.3f}")
     return 0

@@ -166,19 +166,15 @@ def _mark_bar_yaw(station) -> float:
     """The guide mark's bar turn about the mark frame's vertical [rad], read from the fixture
     model (``guide_mark_visual`` in ``models/scene/place_fixture.sdf``)."""
     plant = station.plant
-    fixture = plant.GetModelInstanceByName("place_fixture")
-    frame = plant.GetFrameByName("guide_mark", fixture)
+    frame = plant.GetFrameByName("guide_mark", plant.GetModelInstanceByName("place_fixture"))
     inspector = station.scene_graph.model_inspector()
-    for body_index in plant.GetBodyIndices(fixture):
-        body = plant.get_body(body_index)
-        for geometry in plant.GetVisualGeometriesForBody(body):
-            if inspector.GetName(geometry).endswith("guide_mark_visual"):
-                X_BM = frame.GetFixedPoseInBodyFrame()
-                X_MV = X_BM.inverse() @ body.body_frame().GetFixedPoseInBodyFrame()
-                X_MV = X_MV @ inspector.GetPoseInFrame(geometry)
-                R = X_MV.rotation().matrix()
-                return math.atan2(R[1, 0], R[0, 0])
-    raise RuntimeError("the place fixture has no guide_mark_visual")
+    for geometry in plant.GetVisualGeometriesForBody(frame.body()):
+        if inspector.GetName(geometry).endswith("guide_mark_visual"):
+            # Both posed in the body frame (a body's geometry is registered to it).
+            X_MV = frame.GetFixedPoseInBodyFrame().inverse() @ inspector.GetPoseInFrame(geometry)
+            R = X_MV.rotation().matrix()
+            return math.atan2(R[1, 0], R[0, 0])
+    raise RuntimeError("the place fixture's guide_mark body has no guide_mark_visual")
 
 
 def _first_phase(task, reference: str):
