@@ -416,6 +416,11 @@ phases:
     k_ff: [0, -3000, 0, -3000, 0, -3000]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
     f_fng_ref: [0.00075, 0.00075, 0.0015]
+    # The squeeze and the 1-2 share regulated, not the balance between the sides: with the pads'
+    # readings 30 % off scale the set-points cannot all be met on a rigid part, and per finger
+    # the grip drifted towards the weaker-reading side (PCB Monte Carlo: closes of 1-2 s, boards
+    # dropped or tipped in the lift, 23/100).
+    grip_sides: [[1, 2], [3]]
     qdot_max: 3.0
     min_duration: 0.1
     eps_arm: 0.01
@@ -433,6 +438,7 @@ phases:
     k_ff: [0, -1500, 0, -1500, 0, -1500]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
     f_fng_ref: [0.00075, 0.00075, 0.0015]
+    grip_sides: [[1, 2], [3]]
     eps_arm: 0.05
     eps_hnd: 0.3
     finish: arm
@@ -564,6 +570,8 @@ phases:
   close_pinch_2:
     <<: *close_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
+    # 1 and 2 face each other (the balance between them is the part's).
+    grip_sides: [[1], [2]]
     pinch_weights: [0.5, 0.5, 0]
     q_d: [-0.5236, 0.15, -0.5236, 0.15, 0, -2.0944]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
@@ -571,6 +579,7 @@ phases:
   lift_pinch_2: &lift_pinch_2
     <<: *lift_pinch
     f_fng_ref: [0.0015, 0.0015, 0]
+    grip_sides: [[1], [2]]
     pinch_weights: [0.5, 0.5, 0]
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]

@@ -9,7 +9,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_kitting.controller.abstraction import AbstractData
 from drake_kitting.controller.arm_command_generator import ArmCommandGenerator
-from drake_kitting.controller.hand_command_generator import HandCommandGenerator
+from drake_kitting.controller.hand_command_generator import HandCommandGenerator, by_sides
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import PhaseParameters
 from drake_kitting.controller.phases import phase_from_data
@@ -164,6 +164,34 @@ def test_eq4_integrates_both_terms_over_n_ticks():
     assert np.allclose(q_cmd(block, context), expected, atol=1e-12)
     i_df, i_f = block.integrals(context)
     assert np.allclose(i_df, n * DT * df) and np.allclose(i_f, n * DT * (f - f_ref))
+
+
+def test_grip_sides_integrate_the_squeeze_and_the_share_within_a_side_not_the_balance():
+    # Fingers 1 and 2 oppose 3; the readings as a rigid part with finger 3's pad reading 30 %
+    # high would give them at the set-points' forces. Per finger, 1 and 2 would close and 3
+    # open (the fingers drift together); by sides, all three move with the mean error S.
+    k_ff = [0.0, -40.0] * 3
+    f_ref = np.array([0.00075, 0.00075, 0.0015])
+    f = np.array([0.0007, 0.0009, 0.0018])
+    p = params(q_d=[0.0, 0.3] * 3, k_ff=k_ff, f_fng_ref=f_ref.tolist(), grip_sides=[[1, 2], [3]])
+    p.qdot_max = 1e3
+    assert p.grip_sides == ((0, 1), (2,))
+    block, context, sim = hand_system(p, np.zeros(3), f)
+    n = 30
+    sim.AdvanceTo(n * DT - 1e-9)
+    e = f - f_ref
+    squeeze = e.mean()
+    share = (e[0] - e[1]) / 2.0
+    expected_e = np.array([squeeze + share, squeeze - share, squeeze])
+    assert np.allclose(block.integrals(context)[1], n * DT * expected_e, atol=1e-15)
+    assert np.allclose(q_cmd(block, context)[1::2], 0.3 - 40.0 * n * DT * expected_e)
+    # The sides' balance is left out: the errors' component that closes 1, 2 and opens 3.
+    drift = np.array([1.0, 1.0, -1.0])
+    assert np.dot(expected_e, drift) != pytest.approx(np.dot(e, drift))
+    # Two facing fingers (the 2-finger pinch): both take S, finger 3 (no side) its own.
+    p2 = params(k_ff=k_ff, f_fng_ref=f_ref.tolist(), grip_sides=[[1], [2]])
+    out = by_sides(p2.grip_sides, tuple(e))
+    assert np.allclose(out, [e[:2].mean(), e[:2].mean(), e[2]])
 
 
 def test_eq4_integrals_reset_on_phase_entry_and_current_q_d_continues_the_command():

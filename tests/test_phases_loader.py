@@ -132,6 +132,19 @@ def test_task_rejects_an_unknown_key_and_an_empty_list(tmp_path):
         load_task(t2)
 
 
+@pytest.mark.parametrize(
+    "sides, where, message",
+    [
+        ([[1, 2], [2]], r"grip_sides\[1\]\[0\]", "a finger 1, 2 or 3 named once, got 2"),
+        ([[0], [1]], r"grip_sides\[0\]\[0\]", "a finger 1, 2 or 3 named once, got 0"),
+        ([[1, 2, 3]], r"grip_sides", "needs at least two sides with fingers"),
+    ],
+)
+def test_grip_sides_name_each_finger_once_on_two_sides(sides, where, message):
+    with pytest.raises(InputError, match=rf"f.yaml: phases.x.{where}: .*{message}"):
+        phase_from_data({"grip_sides": sides}, "f.yaml", "phases.x")
+
+
 def test_phase_from_data_checks_like_the_loader():
     with pytest.raises(InputError, match=r"f.yaml: phases.x.pinch_weights: must not all be zero"):
         phase_from_data({"pinch_weights": [0, 0, 0]}, "f.yaml", "phases.x")

@@ -15,6 +15,15 @@ Choices where the paper is silent (documented, tested):
   the paper's form). Sign: with our flex convention (positive flex closes the finger,
   ``hand_geometry``), a k_ff that *yields* to force (stable) is negative on a flex joint: the
   finger closes while f_fng < f_fng_ref and opens while f_fng > f_fng_ref.
+* **The grip by sides** (phase field ``grip_sides``, our addition): with the fingers grouped
+  by the side of the part they press on, each finger's force error e_i = f_fng_i − f_fng_ref_i
+  is replaced by S + (e_i − ē_side): S the mean over all gripping fingers (the squeeze),
+  ē_side the mean over its side (the share within a side). Per finger, eq. (4) has an
+  equilibrium only if the set-points balance on the part (3-finger pinch: F1 + F2 = F3); with
+  pad readings 30 % off scale they do not, and the fingers drift together towards the
+  weaker-reading side, carrying the part, until a joint limit (measured on the PCB: closes
+  that took 1-2 s, boards dropped or tipped in the lift). Without the balance between sides,
+  the part settles where the true forces balance; Σ f_fng = Σ f_fng_ref still holds.
 * **Discretisation**: forward Euler at the control period; the input sampled at a tick is added
   at that tick, so N ticks into a phase ∫u dt = N·dt·u for a constant u.
 * **Anti-windup**: a finger whose eq.-(4) target would leave the joint limits keeps its
@@ -52,6 +61,20 @@ def _clamp(v, lo, hi) -> list:
         h0 if h0 < m0 else m0, h1 if h1 < m1 else m1, h2 if h2 < m2 else m2,
         h3 if h3 < m3 else m3, h4 if h4 < m4 else m4, h5 if h5 < m5 else m5,
     ]  # fmt: skip
+
+
+def by_sides(sides, err) -> list:
+    """The fingers' force errors ``err`` with the balance between ``sides`` taken out:
+    S + (e_i − ē_side) for a finger in a side, S the mean over all of them; a finger in no side
+    keeps its own."""
+    fingers = [i for side in sides for i in side]
+    squeeze = sum(err[i] for i in fingers) / len(fingers)
+    out = list(err)
+    for side in sides:
+        share = sum(err[i] for i in side) / len(side)
+        for i in side:
+            out[i] = squeeze + err[i] - share
+    return out
 
 
 class HandCommandGenerator(LeafSystem):
@@ -163,6 +186,9 @@ class HandCommandGenerator(LeafSystem):
         e0, e1, e2 = delta_f_fng
         f0, f1, f2 = f_fng
         r0, r1, r2 = p.f_fng_ref_list
+        if p.grip_sides:
+            u0, u1, u2 = by_sides(p.grip_sides, (f0 - r0, f1 - r1, f2 - r2))
+            f0, f1, f2 = u0 + r0, u1 + r1, u2 + r2
         d0, d1, d2, d3, d4, d5 = p.k_fd_list
         k0, k1, k2, k3, k4, k5 = p.k_ff_list
         l0, l1, l2, l3, l4, l5 = self._lower_list

@@ -194,6 +194,9 @@ class PhaseParameters:
     mark_grasp_yaw: bool = False
     #: The target is levelled: its approach axis turned onto the vertical (phases.py, ``level``).
     level: bool = False
+    #: The fingers (0-based) on each side of the part: eq. (4)'s force integrand regulates the
+    #: squeeze and the shares within a side (phases.py, ``grip_sides``); () = per finger.
+    grip_sides: tuple = ()
     # Which terms are active (skip work for zero terms).
     use_fh: bool = True
     use_xa: bool = True
@@ -263,6 +266,7 @@ class PhaseParameters:
             X_view_offset=_pose6(phase.view_offset),
             mark_grasp_yaw=bool(phase.mark_grasp_yaw),
             level=bool(phase.level),
+            grip_sides=tuple(tuple(f - 1 for f in side) for side in phase.grip_sides if side),
             offset_in_part=phase.offset_frame == "part",
             offset_in_world=phase.offset_frame == "world",
             tool_kind=kind,

@@ -157,6 +157,13 @@ class Phase:
       or ``part`` (the part's own visual feature, from its part file).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
       integrand is f_fng_i − f_fng_ref_i (the paper's form is f_fng_ref = 0).
+    * ``grip_sides`` (our addition): the fingers on each side of the part, numbered 1-3 (e.g.
+      ``[[1, 2], [3]]``: 1 and 2 side by side oppose 3). Eq. (4)'s force integrand then
+      regulates the grip's squeeze and, within a side, the fingers' shares, but not the balance
+      between sides, which the part sets: per finger, set-points the part cannot balance (the
+      pads' readings off scale: F1 + F2 ≠ F3 at their references) make the fingers drift
+      together, carrying the part, until a joint limit (``hand_command_generator``). Empty
+      (the default): per finger, as eq. (4).
     * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
       metres per pixel depend on the camera's distance to the feature.
     * ``suction``: cups whose valve is open in this phase (``hand_geometry.cup_names()``).
@@ -203,6 +210,7 @@ class Phase:
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
     f_fng_ref: list[float] = vec(3)
+    grip_sides: list[list[int]] = field(default_factory=list)
     K_cam: list[list[float]] = gain6()
     suction: list[str] = field(default_factory=list)
     require_vacuum: list[str] = field(default_factory=list)
@@ -339,6 +347,18 @@ def _validate_phase(phase: Phase, file, path) -> None:
                 raise InputError(
                     file, f"{path}.{name}[{k}]", f"unknown cup {cup!r} (known: {sorted(cups)})"
                 )
+    seen = []
+    for k, side in enumerate(phase.grip_sides):
+        for j, finger in enumerate(side):
+            if finger not in (1, 2, 3) or finger in seen:
+                raise InputError(
+                    file,
+                    f"{path}.grip_sides[{k}][{j}]",
+                    f"expected a finger 1, 2 or 3 named once, got {finger!r}",
+                )
+            seen.append(finger)
+    if phase.grip_sides and sum(1 for side in phase.grip_sides if side) < 2:
+        raise InputError(file, f"{path}.grip_sides", "needs at least two sides with fingers")
     if sum(phase.pinch_weights) <= 0.0:
         raise InputError(file, f"{path}.pinch_weights", "must not all be zero")
     if phase.r_d_frame == "target" and phase.reference == "none":
