@@ -145,11 +145,11 @@ def _write_json(path, records) -> None:
 
 def _cmd_run(args) -> int:
     from drake_kitting.controller.phases import load_task
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
+    from drake_kitting.kitting.trial import TrialSpec, build_trial, part_task_path, run_trial
 
     # Every input is checked before anything is built or simulated.
     part = _part_arg(args.part)
-    task = _task_arg(args.task) or load_task(task_path(part.grasp_method))
+    task = _task_arg(args.task) or load_task(part_task_path(part))
     for path, option in ((args.html, "--html"), (args.plot, "--plot"), (args.json, "--json")):
         _out_path(path, option)
     faults = _fault_args(args.fault)

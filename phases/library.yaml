@@ -251,9 +251,12 @@ phases:
     offset: [0, 0, -0.1, 0, 0, 0]
     tool_point: camera
     q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
-    K_xa: [15, 15, 15, 10, 10, 10]
+    # K_xa 30 with a braking limit: the last 50 mm take 0.12 s instead of K_xa 15's 0.24 s
+    # (its exponential tail; at d_max the two meet where the deceleration is 2 d_max).
+    K_xa: [30, 30, 30, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
+    d_max: 10.0
   align_to_part:
     description: visual feedback (eq. 5, i_VFB = 1) until the part's feature is centred and at
       its taught yaw; the fingers keep their command
@@ -300,9 +303,11 @@ phases:
     offset_frame: world
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
-    K_xa: [15, 15, 15, 10, 10, 10]
+    # K_xa 30 with d_max: the tail of the move, as view_part_pinch_3.
+    K_xa: [30, 30, 30, 10, 10, 10]
     eps_arm: 0.01
     v_max: 1.0
+    d_max: 10.0
 
   approach_guide_mark:
     description: the palm camera 80 mm above the given guide mark, looking down
@@ -399,6 +404,9 @@ phases:
     view_offset: [0, 0, -0.1, 0, 0, 0]
     offset: [0, 0, 0.002, 0, 0, 0]
     offset_frame: world
+    # K_xa 30 with d_max 5: the last 20 mm in 0.18 s rather than K_xa 20's 0.23 s.
+    K_xa: [30, 30, 30, 10, 10, 10]
+    d_max: 5.0
   close_pinch_3: &close_pinch
     description: close until each finger's pads read f_fng_ref; the arm holds the pinch centre
     reference: current
@@ -433,7 +441,7 @@ phases:
     offset: [0, 0, -0.04, 0, 0, 0]
     tool_point: pinch_centre
     pinch_weights: [0.25, 0.25, 0.5]
-    K_xa: [10, 10, 10, 8, 8, 8]
+    K_xa: [20, 20, 20, 8, 8, 8]
     k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
     k_ff: [0, -1500, 0, -1500, 0, -1500]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
@@ -445,13 +453,16 @@ phases:
     v_max: 0.6
   approach_place_pinch_3: &approach_place_pinch
     <<: *lift_pinch
-    description: over the given seat, 18 mm off the guide's walls, 15 mm above
+    description: over the given seat, 14 mm off the guide's walls, 10 mm above
     reference: place
     offset_frame: part
-    # 18 mm: a -10 mm place error still leaves the pads (5-6 mm beyond the part's edges, their
-    # lower rims below the 12 mm walls' tops) clear of the walls.
-    offset: [0.018, 0.018, 0.015, 0, 0, 0]
-    K_xa: [15, 15, 15, 10, 10, 10]
+    # 14 mm: a -10 mm place error, 1.5 deg of yaw over a 70 mm part (0.9 mm) and the grasp's
+    # offset still leave the part clear of the walls. (The pads, 5-6 mm beyond the part's edges,
+    # are clear of the 6 mm walls when the part's bottom is above them.) Each mm is 20 ms of
+    # the slides below.
+    offset: [0.014, 0.014, 0.010, 0, 0, 0]
+    # K_xa 30: the transfer's tail, as view_part_pinch_3; the braking is d_max's.
+    K_xa: [30, 30, 30, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
     a_max: 10.0
@@ -461,10 +472,13 @@ phases:
     description: lower the held part until it rests on the seat's bottom
     reference: place
     offset_frame: part
-    # Aim 3 mm below the given seat height: the part's touch-down (f_hnd up) stops the descent.
-    offset: [0.018, 0.018, -0.003, 0, 0, 0]
+    # Aim 6.5 mm below the given seat height: the part's touch-down (f_hnd up) stops the
+    # descent, where K_fh f = K_xa Δx (f_hnd z 0.2-0.5). 3 mm below, a seat up to 3 mm lower than
+    # given was never reached: the slide then ran 3-4 mm above the seat's bottom, the 6 mm
+    # wall caught the part's lower edge and tipped it 5 deg (PCB Monte Carlo, 3 of 30).
+    offset: [0.014, 0.014, -0.0065, 0, 0, 0]
     K_xa: [10, 10, 10, 8, 8, 8]
-    K_fh: [0, 0, 0.1, 0, 0, 0]
+    K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
     k_fd: 0
     k_ff: 0
@@ -503,6 +517,41 @@ phases:
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0
+  # One wall at a time (task pinch_3_wall_by_wall, the PCB's): slide_to_guide_side_pinch_3, then
+  # slide_along_guide_side_pinch_3. Pushed towards both walls at once from a given place up to
+  # 10 mm off, a part that met the wall across the pinch axis (-y) first was held there by
+  # friction: the pads barely sense that wall (its push is a twist about their normals: 0.16 of
+  # f_hnd against ~8 N), so the y push went on pressing while the x push balanced at 0.2 and
+  # stopped 12-17 mm short (PCB Monte Carlo: 65 of 100 not seated, given errors +x / -y). A
+  # heavy part does not slide along the side wall (the 0.5 kg brass block, on the seat's bottom
+  # with 5.5 N and pressed on the wall with 4.8 N, stalled the y push at once): the Experiment-1
+  # parts, placed without pose errors, keep the push into the corner.
+  slide_to_guide_side_pinch_3:
+    <<: *guide_corner_pinch
+    description: push along -x of the seat (the pinch axis, whose wall the pads sense) to the
+      guide's side wall, 1 mm over the seat's bottom, its y held
+    r_d: [-0.05, 0, 0, 0, 0, 0]
+    K_xa: [0, 10, 10, 8, 8, 8]
+    K_fh: [0.25, 0, 0, 0, 0, 0]
+    # eps_arm, settle_time: the corner push's (15 mm/s: below the free speed, 50 mm/s here).
+  slide_along_guide_side_pinch_3:
+    <<: *guide_corner_pinch
+    description: from the side wall, push along it (-y of the seat) into the guide's corner
+      until the part stops, its x held
+    # x is held (K_xa x, r_d x 5 mm/s into the wall at 10/s: 0.5 mm); the target is 2 mm lower
+    # again, and z yields to the seat's bottom (K_fh z): 2 mm lower without the yield pressed
+    # the board down by up to 1.1 of f_hnd z, and opening the fingers on that load flung it
+    # 0.8 mm / 0.9 deg off the corner; at the x push's height it dropped on release (0.2-0.5 mm).
+    r_d: [-0.005, -0.05, 0, 0, 0, 0]
+    K_xa: [10, 0, 10, 8, 8, 8]
+    K_fh: [0, 0.25, 0.2, 0, 0, 0]
+    # At the y wall the pads slip along the part's edges and f_hnd y levels off near 0.1: the
+    # arm creeps on at ~25 mm/s (up to 1.6 s at eps_arm 15 mm/s). 30 mm/s ends the push at the
+    # wall; held there for 0.1 s (settle_time), the push squares the part on the wall (2.3 deg
+    # of yaw: the camera sees none on a near-square board, so the pick's yaw error stays in the
+    # hand); 0.03 s left it 0.5-0.7 deg off.
+    eps_arm: 0.03
+    settle_time: 0.1
   rise_off_guide_bottom_pinch_3: &rise_pinch
     <<: *guide_corner_pinch
     # Its own phase, before the slide (which tares f_hnd at entry): rising while sliding, the
@@ -578,6 +627,7 @@ phases:
     k_ff: [0, -1500, 0, -1500, 0, 0]
   lift_pinch_2: &lift_pinch_2
     <<: *lift_pinch
+    K_xa: [10, 10, 10, 8, 8, 8]
     f_fng_ref: [0.0015, 0.0015, 0]
     grip_sides: [[1], [2]]
     pinch_weights: [0.5, 0.5, 0]

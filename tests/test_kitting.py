@@ -43,6 +43,11 @@ def test_pcb_three_finger_pinch_experiment_2_conditions():
         "align_to_part",
         "approach_pick_by_view_pinch_3",
     ]
+    # The part file's task: the guide's side wall first, then along it into the corner.
+    names = [p["name"] for p in record.phases]
+    assert names.index("slide_to_guide_side_pinch_3") + 1 == names.index(
+        "slide_along_guide_side_pinch_3"
+    )
 
 
 def test_small_part_experiment_2_conditions():

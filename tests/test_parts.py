@@ -37,6 +37,7 @@ from drake_kitting.config.part import (
     part_sdf,
 )
 from drake_kitting.errors import InputError
+from drake_kitting.kitting.trial import part_task_path
 
 SHIPPED = [
     "brass_block",
@@ -413,6 +414,13 @@ def test_grip_scale_is_for_pinch_parts_and_in_range(tmp_path):
         "grip_scale": 2.0,
     }
     _bad(tmp_path, "grip_scale", "only for pinch methods", **suction)
+
+
+def test_task_names_a_shipped_task_file(tmp_path):
+    part = load_part(_write(tmp_path, {**_base(), "task": "pinch_3_wall_by_wall"}))
+    assert part_task_path(part).name == "pinch_3_wall_by_wall.yaml"
+    assert part_task_path(load_part(_write(tmp_path, _base()))).name == "pinch_3.yaml"
+    _bad(tmp_path, "task", "no task file phases/tasks/pinch_9.yaml", task="pinch_9")
 
 
 def test_place_residual_has_two_entries_within_5_mm(tmp_path):

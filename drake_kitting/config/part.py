@@ -200,6 +200,11 @@ class PartSpec:
     #: on the guide's mark; a part pushed into the guide's corner is placed by the walls.
     place_residual: list[float] = vec(2, min=-0.005, max=0.005)
     place_residual_yaw_deg: float = num(0.0, min=-5.0, max=5.0)
+    #: The task that kits this part: a file ``phases/tasks/<task>.yaml``; empty, the grasp
+    #: method's own (``phases/tasks/<grasp_method>.yaml``). Part data: e.g. the PCB is placed
+    #: by guide contact one wall at a time (``pinch_3_wall_by_wall``), the Experiment-1 parts
+    #: by the shared ``pinch_3``.
+    task: str = ""
 
 
 # --- finding and loading ----------------------------------------------------------------------
@@ -583,6 +588,10 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
         raise InputError(file, "grasp_width", f"only for pinch methods, not {spec.grasp_method}")
     if spec.grip_scale != 1.0 and not pinch:
         raise InputError(file, "grip_scale", f"only for pinch methods, not {spec.grasp_method}")
+    if spec.task and not (paths.PHASES_DIR / "tasks" / f"{spec.task}.yaml").is_file():
+        raise InputError(
+            file, "task", f"no task file phases/tasks/{spec.task}.yaml for {spec.task!r}"
+        )
     if not _inside(p, lo, hi, FRAME_TOLERANCE):
         raise InputError(
             file, "grasp_point", f"{_mm(p)} mm lies outside the bounding box {_box_mm(lo, hi)}"

@@ -71,6 +71,11 @@ def task_path(grasp_method: str) -> Path:
     return PHASES_DIR / "tasks" / f"{grasp_method}.yaml"
 
 
+def part_task_path(part: PartSpec) -> Path:
+    """The task file that kits ``part``: its ``task``, else its grasp method's."""
+    return task_path(part.task or part.grasp_method)
+
+
 @dataclass
 class TrialSpec:
     """What one trial is: the part, the errors of the given poses, the seed, the world."""
@@ -238,7 +243,7 @@ def place_touch_up(part: PartSpec) -> RigidTransform:
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
-    task = load_task(spec.task or task_path(part.grasp_method)).with_grip_scale(part.grip_scale)
+    task = load_task(spec.task or part_task_path(part)).with_grip_scale(part.grip_scale)
     scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(
