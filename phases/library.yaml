@@ -480,6 +480,12 @@ phases:
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
+    # Push-in only (eq. (6) exactly): holding the board, fingers 1 and 2's cups may be tilted
+    # +10 to +30 mrad; as the seat pushes the board up they tilt on to their 0.35 rad limit and
+    # the tilt term read the touch-down as a push down (f_hnd z -0.5 to -1.3): the arm pressed
+    # on, squeezed the board sideways in the pads and yielded 8-15 mm back up on the offset that
+    # stayed (PCB Monte Carlo: 10 of 100, the slides then passed over the walls).
+    f_hnd_tilt: false
     k_fd: 0
     k_ff: 0
     v_max: 0.1

@@ -398,6 +398,18 @@ def test_tare_zeroes_f_hnd_at_phase_entry(plant):
     assert np.allclose(out(block, context, "f_hnd"), expected, atol=1e-12)
 
 
+def test_f_hnd_tilt_false_drops_the_cups_tilt_term(plant):
+    pads = np.zeros(18)
+    pads[0::3] = 0.001
+    pads[2::3] = 0.05  # every cup tilted (tilt_y)
+    config = ControllerConfig(k_tilt=0.3)
+    with_tilt = out(*make(plant, params(), config, pad_readings=pads), "f_hnd")
+    push_only = out(*make(plant, params(f_hnd_tilt=False), config, pad_readings=pads), "f_hnd")
+    eq6 = out(*make(plant, params(), ControllerConfig(k_tilt=0.0), pad_readings=pads), "f_hnd")
+    assert np.allclose(push_only, eq6, atol=1e-12)
+    assert np.linalg.norm(with_tilt - eq6) > 1e-4
+
+
 def test_the_bus_survives_a_context_clone(plant):
     # The bus's vectors are views into one buffer: a cloned context (Drake deep-copies the
     # abstract value) must keep them so, and its own.

@@ -428,7 +428,7 @@ class Abstraction(LeafSystem):
         k = self._k_p_mean
         nx, ny, nz = fk.pad_force_direction(per_finger)
         kt = self._k_t_mean
-        if kt:
+        if kt and p.f_hnd_tilt:
             x0, x1, x2, x3, x4, x5 = pads[1::3]
             y0, y1, y2, y3, y4, y5 = pads[2::3]
             ax, ay, az = fk.pad_tangential_direction(

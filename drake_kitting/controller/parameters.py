@@ -152,6 +152,8 @@ class PhaseParameters:
     r_d_frame: int
     #: f_hnd is reported relative to its value at phase entry.
     f_hnd_tare: bool
+    #: f_hnd includes the cups' tilt term (phases.py, ``f_hnd_tilt``).
+    f_hnd_tilt: bool
     eps_arm: float
     eps_hnd: float
     K_fh: np.ndarray
@@ -250,6 +252,7 @@ class PhaseParameters:
             q_d_current=phase.q_d is None,
             r_d_frame=_RD_CODES[phase.r_d_frame],
             f_hnd_tare=bool(phase.f_hnd_tare),
+            f_hnd_tilt=bool(phase.f_hnd_tilt),
             eps_arm=float(phase.eps_arm),
             eps_hnd=float(phase.eps_hnd),
             K_fh=K_fh,

@@ -122,6 +122,10 @@ class Phase:
       The rotation is read at phase entry.
     * ``f_hnd_tare``: report f_hnd relative to its value at phase entry (a held part's weight
       and the pads' set then read zero: "zero without contact" holds again).
+    * ``f_hnd_tilt``: f_hnd includes the cups' tilt term (``ControllerConfig.k_tilt``); false:
+      eq. (6) exactly, the pads' push-in only. The tilt term assumes a load centred on the lip;
+      a pinched board's edge is not, and a cup held tilted turns on to its limit when the seat
+      pushes the board up, so that the term reads a touch-down as a push down.
     * ``tool_point``: the hand point aligned with the target: a cup's lip centre (a cup name),
       ``pinch_centre`` (the mean of the fingers' large-cup lips — the pinching pads — weighted
       by ``pinch_weights``; the default [0.25, 0.25, 0.5] is the middle between the parallel
@@ -200,6 +204,7 @@ class Phase:
     reference: str = field(default="none", metadata={"choices": REFERENCES})
     r_d_frame: str = field(default="world", metadata={"choices": R_D_FRAMES})
     f_hnd_tare: bool = False
+    f_hnd_tilt: bool = True
     offset: list[float] = vec(6)
     offset_frame: str = field(default="reference", metadata={"choices": OFFSET_FRAMES})
     mark_offset: list[float] = vec(6)
