@@ -480,18 +480,24 @@ phases:
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
-    # Push-in only (eq. (6) exactly): holding the board, fingers 1 and 2's cups may be tilted
-    # +10 to +30 mrad; as the seat pushes the board up they tilt on to their 0.35 rad limit and
-    # the tilt term read the touch-down as a push down (f_hnd z -0.5 to -1.3): the arm pressed
-    # on, squeezed the board sideways in the pads and yielded 8-15 mm back up on the offset that
-    # stayed (PCB Monte Carlo: 10 of 100, the slides then passed over the walls).
-    f_hnd_tilt: false
     k_fd: 0
     k_ff: 0
     v_max: 0.1
     eps_arm: 0.003
     settle_time: 0.02
     timeout: 2.0
+  descend_to_guide_bottom_by_push_pinch_3:
+    <<: *guide_bottom_pinch
+    description: lower the held part until it rests on the seat's bottom, sensed by the pads'
+      push-in only
+    # Push-in only (eq. (6) exactly; task pinch_3_wall_by_wall): holding the PCB, fingers 1 and
+    # 2's cups may be tilted +10 to +30 mrad; as the seat pushes the board up they tilt on to
+    # their 0.35 rad limit, and the tilt term read the touch-down as a push down (f_hnd z -0.5
+    # to -1.3): the arm pressed on, squeezed the board sideways in the pads and yielded 8-15 mm
+    # back up on the offset that stayed (Monte Carlo: 10 of 100, the slides then passed over
+    # the walls; 0 of 100 on push-in). The heavy Experiment-1 parts need the tilt term here
+    # (on push-in alone all 15 landed 3.6-5.6 mm, 2-5 deg off).
+    f_hnd_tilt: false
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
     description: push towards the guide's corner, 1 mm over the seat's bottom, until it stops

@@ -9,7 +9,7 @@ phases:
   - close_pinch_3
   - lift_pinch_3
   - approach_place_pinch_3
-  - descend_to_guide_bottom_pinch_3
+  - descend_to_guide_bottom_by_push_pinch_3
   - rise_off_guide_bottom_pinch_3
   - slide_to_guide_side_pinch_3
   - slide_along_guide_side_pinch_3
