@@ -9,6 +9,13 @@ MODELS_DIR = ROOT / "models"
 PHASES_DIR = ROOT / "phases"
 PARTS_DIR = MODELS_DIR / "parts"
 SCENARIOS_DIR = ROOT / "scenarios"
+TASKS_DIR = PHASES_DIR / "tasks"
+
+
+def task_file(name: str) -> Path:
+    """The shipped task file ``phases/tasks/<name>.yaml``."""
+    return TASKS_DIR / f"{name}.yaml"
+
 
 #: The robot's models (shared by the station's plant and the controller's kinematic model).
 ARM_URL = "package://drake_kitting/ur5e/ur5e.sdf"

@@ -588,7 +588,7 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
         raise InputError(file, "grasp_width", f"only for pinch methods, not {spec.grasp_method}")
     if spec.grip_scale != 1.0 and not pinch:
         raise InputError(file, "grip_scale", f"only for pinch methods, not {spec.grasp_method}")
-    if spec.task and not (paths.PHASES_DIR / "tasks" / f"{spec.task}.yaml").is_file():
+    if spec.task and not paths.task_file(spec.task).is_file():
         raise InputError(
             file, "task", f"no task file phases/tasks/{spec.task}.yaml for {spec.task!r}"
         )

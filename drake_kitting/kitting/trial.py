@@ -46,7 +46,7 @@ from drake_kitting.kitting.scoring import (
     true_seat_pose,
 )
 from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
-from drake_kitting.paths import PHASES_DIR
+from drake_kitting.paths import task_file
 from drake_kitting.station.build import make_station
 from drake_kitting.station.camera import camera_info
 from drake_kitting.station.faults import (
@@ -68,7 +68,7 @@ SETTLE_TIME = 0.3
 
 def task_path(grasp_method: str) -> Path:
     """The shared task file of a grasp method: ``phases/tasks/<grasp_method>.yaml``."""
-    return PHASES_DIR / "tasks" / f"{grasp_method}.yaml"
+    return task_file(grasp_method)
 
 
 def part_task_path(part: PartSpec) -> Path:
