@@ -4,8 +4,9 @@ Medians over repeats, and their spread, of: the controller tick (all Figure-2 bl
 converters, no physics), camera feature extraction (320×240 and 640×480), a palm-camera render
 and a station step at rest, the real-time factor of a full kitting cycle (the 1 cm part's task,
 which looks through the camera, and the 10 cm case's with no camera built; over wall time and
-over CPU time), Monte Carlo throughput with 1 and 2 worker processes, and the peak memory of
-this process.
+over CPU time), the bound the plant alone sets on it (the case's cycle replayed on the plant and
+SceneGraph alone, ``station/bench_plant.py``), Monte Carlo throughput with 1 and 2 worker
+processes, and the peak memory of this process.
 """
 
 from __future__ import annotations
@@ -95,6 +96,13 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     out["rtf_full_cycle_no_camera"], out["cpu_rtf_full_cycle_no_camera"] = _rtf(
         "resin_case_10cm", False, n
     )
+    # The physics floor: the same case cycle's plant replayed alone (station/bench_plant.py).
+    from drake_kitting.station.bench_plant import bench_plant_floor
+
+    floor = bench_plant_floor("resin_case_10cm")
+    out["rtf_plant_only"] = floor["rtf_plant_only"]
+    out["plant_share_of_run"] = floor["plant_share_of_run"]
+    out["plant_only_step_ms_median"] = floor["plant_step_ms_median"]
     trials = 2 if quick else 4
     out["mc_trials_per_min_1"] = _mc_rate(1, trials)
     out["mc_trials_per_min_2"] = _mc_rate(2, 2 * trials)
@@ -123,6 +131,8 @@ def print_bench(r: dict) -> None:
         ("full cycle RTF (10 cm case, no camera)", r["rtf_full_cycle_no_camera"], "", "≥ 1"),
         ("  the same over CPU time (1 cm, camera)", r["cpu_rtf_full_cycle"], "", ""),
         ("  the same over CPU time (10 cm, no camera)", r["cpu_rtf_full_cycle_no_camera"], "", ""),
+        ("  its plant alone, replayed: RTF", r["rtf_plant_only"], "", "bound on the above"),
+        ("  its plant's share of the run's wall time", r["plant_share_of_run"], "", ""),
         ("Monte Carlo, 1 worker", r["mc_trials_per_min_1"], "trials/min", ""),
         ("Monte Carlo, 2 workers", r["mc_trials_per_min_2"], "trials/min", "≥ 1.7 × 1 worker"),
         ("peak memory", r["peak_rss_mb"], "MB", "≤ 1500"),

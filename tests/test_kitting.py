@@ -160,6 +160,20 @@ def test_bench_render_and_step_measure_real_renders_and_steps():
     assert r["plant_step_ms_median"] > 0.01
 
 
+def test_plant_only_replay_reproduces_the_run_and_is_cheaper_than_it():
+    """The physics floor (station/bench_plant.py): the plant replayed alone on the recorded
+    inputs ends where the run's plant ended, bit for bit (here through the cup's touch-down,
+    seal and lift), and costs less wall time than the whole run."""
+    from drake_kitting.station.bench_plant import bench_plant_floor
+
+    r = bench_plant_floor("resin_case_10cm", time_limit=1.2)
+    assert r["replay_part_position_diff_m"] == 0.0
+    assert r["replay_faithful"]
+    assert r["simulated_s"] > 1.4  # the cycle's first 1.2 s and the settle after it
+    assert 0.0 < r["plant_share_of_run"] < 1.0
+    assert r["rtf_plant_only"] > r["rtf_run"]
+
+
 def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_otherwise():
     """No renderer: the camera-free large-suction task kits the case; the shipped task, which
     picks by the camera, fails in its vision phase, by name."""

@@ -157,17 +157,14 @@ def _filter_unreachable_pairs(plant, scene_graph, arm, hand, scene, part_bodies)
     )
 
 
-def make_station(
-    scenario: Scenario,
-    meshcat: Meshcat | None = None,
-    camera: bool = True,
-) -> Station:
-    """Build the station diagram for ``scenario``; see the module docstring for its ports.
+def add_plant(builder: DiagramBuilder, scenario: Scenario):
+    """Add the station's physics to ``builder``: the ``MultibodyPlant`` (discrete at the
+    scenario's time step, SAP-family contact, hydroelastic with fallback) and its SceneGraph,
+    with the arm, the hand, the scene and the scenario's parts at their true poses.
 
-    ``meshcat``: visualise in this Meshcat (None: no visualisation). ``camera``: add the palm
-    RgbdSensor and its renderer (tests of pure mechanics may leave it out).
+    Returns ``(plant, scene_graph, arm, hand, part_specs, part_bodies)``. ``make_station`` wires
+    the raw layer around it; ``bench_plant`` replays a cycle on it alone.
     """
-    builder = DiagramBuilder()
     config = MultibodyPlantConfig(
         time_step=scenario.time_step,
         discrete_contact_approximation=scenario.discrete_contact_approximation,
@@ -215,6 +212,22 @@ def make_station(
         scenario.hand.initial_position
     )
     plant.SetDefaultPositions(hand, q_hand)
+
+    return plant, scene_graph, arm, hand, specs, bodies
+
+
+def make_station(
+    scenario: Scenario,
+    meshcat: Meshcat | None = None,
+    camera: bool = True,
+) -> Station:
+    """Build the station diagram for ``scenario``; see the module docstring for its ports.
+
+    ``meshcat``: visualise in this Meshcat (None: no visualisation). ``camera``: add the palm
+    RgbdSensor and its renderer (tests of pure mechanics may leave it out).
+    """
+    builder = DiagramBuilder()
+    plant, scene_graph, arm, hand, specs, bodies = add_plant(builder, scenario)
 
     dt = scenario.time_step
     # Arm: joint-rate command → desired state of its PD actuators.
