@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 
 import numpy as np
@@ -50,7 +51,12 @@ def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit
     from drake_kitting.config.part import load_part
     from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
 
-    task = None if camera else str(task_path(f"{load_part(part).grasp_method}_blind"))
+    task = None
+    if not camera:
+        blind = task_path(f"{load_part(part).grasp_method}_blind")
+        if not blind.exists():
+            raise ValueError(f"{part}: no camera-free task ({blind.name}); run it with the camera")
+        task = str(blind)
     spec = TrialSpec(part=part, camera=camera, task=task, time_limit=time_limit)
     trial = build_trial(spec)
     plant = trial.station.plant
@@ -151,7 +157,12 @@ def main(argv=None) -> int:
     ap.add_argument("--part", default="resin_case_10cm")
     ap.add_argument("--camera", action="store_true", help="run the task that uses the camera")
     args = ap.parse_args(argv)
-    print(json.dumps(bench_plant_floor(args.part, args.camera), indent=2))
+    try:
+        result = bench_plant_floor(args.part, args.camera)
+    except ValueError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps(result, indent=2))
     return 0
 
 
