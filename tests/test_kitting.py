@@ -166,12 +166,16 @@ def test_plant_only_replay_reproduces_the_run_and_is_cheaper_than_it():
     seal and lift), and costs less wall time than the whole run."""
     from drake_kitting.station.bench_plant import bench_plant_floor
 
-    r = bench_plant_floor("resin_case_10cm", time_limit=1.2)
+    r = bench_plant_floor(
+        "resin_case_10cm", time_limit=1.2, variants={"2 ms": {"time_step": 0.002}}
+    )
     assert r["replay_part_position_diff_m"] == 0.0
     assert r["replay_faithful"]
     assert r["simulated_s"] > 1.4  # the cycle's first 1.2 s and the settle after it
     assert 0.0 < r["plant_share_of_run"] < 1.0
     assert r["rtf_plant_only"] > r["rtf_run"]
+    # Half the plant steps: a variant really is replayed on its own plant.
+    assert r["variants"]["2 ms"]["rtf_plant_only"] > 1.3 * r["rtf_plant_only"]
 
 
 def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_otherwise():

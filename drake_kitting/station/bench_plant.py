@@ -10,12 +10,15 @@ and scenario), fixes those inputs step by step and times only ``Simulator.Advanc
 
 The replay reproduces the run's state (it checks the part's final pose, :data:`REPLAY_TOLERANCE`),
 so ``rtf_plant_only`` is the real-time factor the cycle could reach if every other system cost
-nothing. Run ``python -m drake_kitting.station.bench_plant`` (JSON on stdout).
+nothing. Run ``python -m drake_kitting.station.bench_plant [--part P] [--camera] [--variants]``
+(JSON on stdout); ``--variants`` also prices other physics (a 2 ms step, the ``similar`` and
+``lagged`` approximations) on the same recorded inputs.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -121,14 +124,23 @@ def replay(scenario, initial, steps) -> dict:
 
 
 def bench_plant_floor(
-    part: str = "resin_case_10cm", camera: bool = False, time_limit: float = 10.0
+    part: str = "resin_case_10cm",
+    camera: bool = False,
+    time_limit: float = 10.0,
+    variants: dict | None = None,
 ) -> dict:
     """One cycle of ``part``, then its plant-only replay: the real-time factors of both, the
-    plant's step time, and the replay's agreement with the run (see the module docstring)."""
+    plant's step time, and the replay's agreement with the run (see the module docstring).
+
+    ``variants``: name → scenario fields (e.g. ``{"2 ms": {"time_step": 0.002}}``) to replay
+    the same recorded inputs on other plants as well; their ``rtf_plant_only`` is the cost of
+    that physics along (nearly) the same motion (such a replay drifts from the run, so only its
+    cost is reported)."""
     record, trial, initial, steps = record_cycle(part, camera, time_limit)
     run_plant = trial.station.plant
     run_pc = run_plant.GetMyContextFromRoot(trial.context)
-    r = replay(trial.station.scenario, initial, steps)
+    scenario = trial.station.scenario
+    r = replay(scenario, initial, steps)
     body = run_plant.GetBodyByName(trial.station.part_bodies[0].name())
     p_run = run_plant.EvalBodyPoseInWorld(run_pc, body).translation()
     replay_body = r["plant"].GetBodyByName(body.name())
@@ -137,7 +149,7 @@ def bench_plant_floor(
     simulated = steps[-1][0] - initial[0]
     plant_wall = float(sum(r["wall"]))
     step_ms = [1e3 * w for w in r["wall"]]
-    return {
+    out = {
         "part": part,
         "camera": camera,
         "simulated_s": simulated,
@@ -150,15 +162,35 @@ def bench_plant_floor(
         "replay_part_position_diff_m": diff,
         "replay_faithful": diff <= REPLAY_TOLERANCE,
     }
+    for name, fields in (variants or {}).items():
+        wall = replay(dataclasses.replace(scenario, **fields), initial, steps)["wall"]
+        out.setdefault("variants", {})[name] = {
+            "fields": fields,
+            "rtf_plant_only": simulated / sum(wall),
+        }
+    return out
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--part", default="resin_case_10cm")
     ap.add_argument("--camera", action="store_true", help="run the task that uses the camera")
+    ap.add_argument(
+        "--variants",
+        action="store_true",
+        help="also replay on a 2 ms plant and on the 'similar' and 'lagged' approximations",
+    )
     args = ap.parse_args(argv)
+    variants = None
+    if args.variants:
+        variants = {
+            "time_step 2 ms": {"time_step": 0.002},
+            "similar": {"discrete_contact_approximation": "similar"},
+            "lagged": {"discrete_contact_approximation": "lagged"},
+            "similar, 2 ms": {"time_step": 0.002, "discrete_contact_approximation": "similar"},
+        }
     try:
-        result = bench_plant_floor(args.part, args.camera)
+        result = bench_plant_floor(args.part, args.camera, variants=variants)
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
