@@ -90,6 +90,9 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     tick = bench_controller_tick(500 if quick else 3000)
     out["controller_tick_us_median"] = tick["controller_tick_us_median"]
     out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
+    from drake_kitting.controller.bench_tick import framework_overhead
+
+    out.update(framework_overhead())
     out.update(bench_vision(50 if quick else 200))
     out.update(_render_and_step(200 if quick else 1000))
     out["rtf_full_cycle"], out["cpu_rtf_full_cycle"] = _rtf("resin_part_1cm", True, n)
@@ -123,6 +126,8 @@ def print_bench(r: dict) -> None:
             "µs",
             "≤ 100",
         ),
+        ("  pydrake's cost per Python event", r["framework_us_per_python_event"], "µs", ""),
+        ("  pydrake's cost per input Eval", r["framework_us_per_input_eval"], "µs", ""),
         ("feature extraction 320×240, median", r["vision_ms_median"], "ms", "≤ 1"),
         ("feature extraction 640×480, median", r["vision_640_ms_median"], "ms", ""),
         ("palm-camera render, median", r["render_ms_median"], "ms", ""),

@@ -112,3 +112,11 @@ def test_tick_benchmark_runs_and_reports_its_figures():
 def test_tick_benchmark_in_run_times_each_tick_of_long_advances():
     samples = bench_tick.time_ticks_in_run(0, repeats=60, warmup=5, advance=0.01)
     assert len(samples) == 60 and all(s > 0 for s in samples)
+
+
+def test_framework_overhead_prices_python_events_and_input_evals():
+    """pydrake's own per-call costs, the floor under the tick: a Python event and an input Eval
+    each cost a measurable time (a Python call through pybind11 takes well over 0.1 µs)."""
+    r = bench_tick.framework_overhead(ticks=300, blocks=4, evals=5)
+    assert 0.1 < r["framework_us_per_python_event"] < 1000.0
+    assert 0.1 < r["framework_us_per_input_eval"] < 1000.0

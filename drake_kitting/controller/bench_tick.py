@@ -30,7 +30,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_kitting.controller.diagram import RAW_OUTPUTS, build_controller
 from drake_kitting.controller.phases import Phase, load_phase_library, make_task
@@ -220,11 +221,59 @@ def bench_controller_tick(repeats: int = 3000) -> dict:
     return out
 
 
+class _Probe(LeafSystem):
+    """A Python block that does nothing but ``evals`` input evaluations in a periodic update."""
+
+    def __init__(self, evals: int, period: float):
+        super().__init__()
+        self._u = self.DeclareVectorInputPort("u", 6)
+        self._evals = int(evals)
+        self.DeclareDiscreteState(6)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+
+    def _update(self, context, discrete_state):
+        for _ in range(self._evals):
+            self._u.Eval(context)
+
+
+def framework_overhead(ticks: int = 2000, blocks: int = 10, evals: int = 5) -> dict:
+    """What pydrake itself charges per tick, with no work done: [µs] per Python periodic
+    update event (``blocks`` empty blocks) and per input-port ``Eval`` of a cached 6-vector
+    (``evals`` per block), from ``ticks`` ticks of 1 ms advanced in one ``AdvanceTo``. The
+    floor under any controller tick made of Python LeafSystems."""
+
+    def tick_us(n_blocks: int, n_evals: int) -> float:
+        builder = DiagramBuilder()
+        source = builder.AddSystem(ConstantVectorSource(np.ones(6)))
+        for _ in range(n_blocks):
+            probe = builder.AddSystem(_Probe(n_evals, 0.001))
+            builder.Connect(source.get_output_port(), probe.get_input_port())
+        simulator = Simulator(builder.Build())
+        simulator.Initialize()
+        t0 = time.perf_counter()
+        simulator.AdvanceTo(ticks * 0.001)
+        return 1e6 * (time.perf_counter() - t0) / ticks
+
+    empty = tick_us(blocks, 0)
+    loaded = tick_us(blocks, evals)
+    return {
+        "framework_us_per_python_event": empty / blocks,
+        "framework_us_per_input_eval": (loaded - empty) / (blocks * evals),
+    }
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3000)
+    parser.add_argument(
+        "--overhead",
+        action="store_true",
+        help="also measure pydrake's own cost per Python event and per input Eval",
+    )
     args = parser.parse_args(argv)
     result = bench_controller_tick(args.repeats)
+    if args.overhead:
+        result.update(framework_overhead())
     print(json.dumps({k: round(v, 2) if isinstance(v, float) else v for k, v in result.items()}))
     return 0
 
