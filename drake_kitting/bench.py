@@ -81,12 +81,23 @@ def _mc_rate(workers: int, trials: int) -> float:
     return 60.0 * trials / (time.perf_counter() - t0)
 
 
+def host_python_speed_us() -> float:
+    """This host's Python speed: the best of 5 timings of ``sum(range(1000))`` [µs], as
+    ``python3 -m timeit "sum(range(1000))"`` reports it. The tick and the Python share of a run
+    scale with it; it lets figures measured on different hosts be compared."""
+    import timeit
+
+    timer = timeit.Timer("sum(range(1000))")
+    number, _ = timer.autorange()
+    return 1e6 * min(timer.repeat(5, number)) / number
+
+
 def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     from drake_kitting.controller.bench_tick import bench_controller_tick
     from drake_kitting.station.bench_vision import bench_vision
 
     n = 1 if quick else 3
-    out: dict = {"quick": quick}
+    out: dict = {"quick": quick, "host_python_us": host_python_speed_us()}
     tick = bench_controller_tick(500 if quick else 3000)
     out["controller_tick_us_median"] = tick["controller_tick_us_median"]
     out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
@@ -119,6 +130,7 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
 
 def print_bench(r: dict) -> None:
     rows = [
+        ("host: python3 -m timeit sum(range(1000))", r["host_python_us"], "µs", ""),
         ("controller tick (every term), median", r["controller_tick_us_median"], "µs", "≤ 100"),
         (
             "controller tick (typical phase), median",

@@ -160,6 +160,14 @@ def test_bench_render_and_step_measure_real_renders_and_steps():
     assert r["plant_step_ms_median"] > 0.01
 
 
+def test_bench_reports_the_hosts_python_speed_as_timeit_does():
+    """``host_python_us`` times ``sum(range(1000))``: a thousand additions in Python take
+    between 1 µs (faster than any CPython) and 1 ms."""
+    from drake_kitting.bench import host_python_speed_us
+
+    assert 1.0 < host_python_speed_us() < 1000.0
+
+
 def test_plant_only_replay_reproduces_the_run_and_is_cheaper_than_it():
     """The physics floor (station/bench_plant.py): the plant replayed alone on the recorded
     inputs ends where the run's plant ended, bit for bit (here through the cup's touch-down,

@@ -271,7 +271,9 @@ def main(argv=None) -> int:
         help="also measure pydrake's own cost per Python event and per input Eval",
     )
     args = parser.parse_args(argv)
-    result = bench_controller_tick(args.repeats)
+    from drake_kitting.bench import host_python_speed_us
+
+    result = {"host_python_us": host_python_speed_us(), **bench_controller_tick(args.repeats)}
     if args.overhead:
         result.update(framework_overhead())
     print(json.dumps({k: round(v, 2) if isinstance(v, float) else v for k, v in result.items()}))
