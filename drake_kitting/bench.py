@@ -51,19 +51,31 @@ def _render_and_step(repeats: int) -> dict:
     }
 
 
+def bench_trial_spec(part: str, camera: bool, time_limit: float = 10.0):
+    """The trial the benchmarks run for ``part``: its own task with the camera; without it, the
+    camera-free variant of its grasp method's task (the shipped tasks pick by the camera; for
+    the case: ``phases/tasks/large_suction_blind.yaml``). ValueError if there is none."""
+    from drake_kitting.config.part import load_part
+    from drake_kitting.kitting.trial import TrialSpec, task_path
+
+    task = None
+    if not camera:
+        blind = task_path(f"{load_part(part).grasp_method}_blind")
+        if not blind.exists():
+            raise ValueError(f"{part}: no camera-free task ({blind.name}); run it with the camera")
+        task = str(blind)
+    return TrialSpec(part=part, camera=camera, task=task, time_limit=time_limit)
+
+
 def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, float]:
     """Median real-time factors of a full kitting cycle of ``part``: simulated time over wall
     time, and over this process's CPU time (steadier on a shared machine; the renderer's
     threads count in it)."""
-    from drake_kitting.config.part import load_part
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
+    from drake_kitting.kitting.trial import build_trial, run_trial
 
     wall, cpu = [], []
     for _ in range(repeats):
-        # Without the camera, the camera-free variant of the task (the shipped tasks pick by
-        # the camera); for the case: phases/tasks/large_suction_blind.yaml.
-        task = None if camera else str(task_path(f"{load_part(part).grasp_method}_blind"))
-        spec = TrialSpec(part=part, camera=camera, task=task)
+        spec = bench_trial_spec(part, camera)
         built = build_trial(spec)
         c0 = time.process_time()
         record, trial = run_trial(spec, trial=built)
@@ -93,7 +105,8 @@ def host_python_speed_us() -> float:
 
 
 def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
-    from drake_kitting.controller.bench_tick import bench_controller_tick
+    from drake_kitting.controller.bench_tick import bench_controller_tick, framework_overhead
+    from drake_kitting.station.bench_plant import bench_plant_floor
     from drake_kitting.station.bench_vision import bench_vision
 
     n = 1 if quick else 3
@@ -101,8 +114,6 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     tick = bench_controller_tick(500 if quick else 3000)
     out["controller_tick_us_median"] = tick["controller_tick_us_median"]
     out["controller_tick_us_typical_median"] = tick.get("controller_tick_us_typical_median")
-    from drake_kitting.controller.bench_tick import framework_overhead
-
     out.update(framework_overhead())
     out.update(bench_vision(50 if quick else 200))
     out.update(_render_and_step(200 if quick else 1000))
@@ -111,8 +122,6 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
         "resin_case_10cm", False, n
     )
     # The physics floor: the same case cycle's plant replayed alone (station/bench_plant.py).
-    from drake_kitting.station.bench_plant import bench_plant_floor
-
     floor = bench_plant_floor("resin_case_10cm")
     out["rtf_plant_only"] = floor["rtf_plant_only"]
     out["plant_share_of_run"] = floor["plant_share_of_run"]

@@ -51,16 +51,10 @@ def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit
 
     Without the camera the part's camera-free task is run (as ``drake-kitting bench`` does);
     ``time_limit`` cuts the cycle short (tests)."""
-    from drake_kitting.config.part import load_part
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
+    from drake_kitting.bench import bench_trial_spec
+    from drake_kitting.kitting.trial import build_trial, run_trial
 
-    task = None
-    if not camera:
-        blind = task_path(f"{load_part(part).grasp_method}_blind")
-        if not blind.exists():
-            raise ValueError(f"{part}: no camera-free task ({blind.name}); run it with the camera")
-        task = str(blind)
-    spec = TrialSpec(part=part, camera=camera, task=task, time_limit=time_limit)
+    spec = bench_trial_spec(part, camera, time_limit)
     trial = build_trial(spec)
     plant = trial.station.plant
     arm, hand = plant.GetModelInstanceByName("ur5e"), plant.GetModelInstanceByName("hand")
@@ -137,13 +131,10 @@ def bench_plant_floor(
     that physics along (nearly) the same motion (such a replay drifts from the run, so only its
     cost is reported)."""
     record, trial, initial, steps = record_cycle(part, camera, time_limit)
-    run_plant = trial.station.plant
-    run_pc = run_plant.GetMyContextFromRoot(trial.context)
     scenario = trial.station.scenario
     r = replay(scenario, initial, steps)
-    body = run_plant.GetBodyByName(trial.station.part_bodies[0].name())
-    p_run = run_plant.EvalBodyPoseInWorld(run_pc, body).translation()
-    replay_body = r["plant"].GetBodyByName(body.name())
+    p_run = trial.station.part_pose(trial.context).translation()
+    replay_body = r["plant"].GetBodyByName(trial.station.part_bodies[0].name())
     p_replay = r["plant"].EvalBodyPoseInWorld(r["plant_context"], replay_body).translation()
     diff = float(np.max(np.abs(p_run - p_replay)))
     simulated = steps[-1][0] - initial[0]
