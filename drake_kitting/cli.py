@@ -97,8 +97,8 @@ def _part_arg(value: str, option: str = "--part"):
 
 
 def _scenario_arg(value, option: str = "--scenario"):
-    from drake_kitting.station.faults import validate_faults
-    from drake_kitting.station.scenario import load_scenario
+    from drake_kitting.config.faults import validate_faults
+    from drake_kitting.config.scenario import load_scenario
 
     if value is None:
         return None
@@ -113,15 +113,15 @@ def _scenario_arg(value, option: str = "--scenario"):
 
 
 def _fault_args(values) -> list:
-    """``--fault KIND[:key=value,...]`` options → fault specs (``station/faults.py``)."""
-    from drake_kitting.station.faults import parse_fault_option
+    """``--fault KIND[:key=value,...]`` options → fault specs (``config/faults.py``)."""
+    from drake_kitting.config.faults import parse_fault_option
 
     return [parse_fault_option(v, CMDLINE, f"--fault[{k}]") for k, v in enumerate(values or [])]
 
 
 def _check_fault_phases(faults, scenario, scenario_path, task) -> None:
     """Every ``on_phase`` must name a phase of the trial's task."""
-    from drake_kitting.station.faults import validate_faults
+    from drake_kitting.config.faults import validate_faults
 
     names = task.phase_names
     validate_faults(faults, CMDLINE, "--fault", names)
@@ -130,7 +130,7 @@ def _check_fault_phases(faults, scenario, scenario_path, task) -> None:
 
 
 def _task_arg(value, option: str = "--task"):
-    from drake_kitting.controller.phases import load_task
+    from drake_kitting.config.phases import load_task
 
     if value is None:
         return None
@@ -144,7 +144,7 @@ def _write_json(path, records) -> None:
 
 
 def _cmd_run(args) -> int:
-    from drake_kitting.controller.phases import load_task
+    from drake_kitting.config.phases import load_task
     from drake_kitting.kitting.trial import TrialSpec, build_trial, part_task_path, run_trial
 
     # Every input is checked before anything is built or simulated.
@@ -307,7 +307,7 @@ def _cmd_diagram(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from drake_kitting.bench import print_bench, run_bench
+    from drake_kitting.bench.suite import print_bench, run_bench
 
     _out_path(args.json, "--json")
     print_bench(run_bench(quick=args.quick, json_path=args.json))
@@ -315,7 +315,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_station(args) -> int:
-    from drake_kitting.station.demo import run_station_demo
+    from drake_kitting.bench.demo import run_station_demo
 
     _scenario_arg(args.scenario)
     _positive(args.duration, "--duration")
@@ -335,7 +335,7 @@ def _cmd_station(args) -> int:
 
 
 def _cmd_bench_station(args) -> int:
-    from drake_kitting.station.bench_station import bench_station, print_report
+    from drake_kitting.bench.station import bench_station, print_report
 
     _at_least(args.repeats, 1, "--repeats")
     _out_path(args.json, "--json")
@@ -375,7 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KIND[:KEY=VALUE,...]",
         help="inject a fault (repeatable): vacuum_loss, camera_blackout, no_feature, "
         "stuck_finger, part_missing, blocked_guide; keys at=S, on_phase=NAME, cups=A+B, "
-        "finger=N, part=NAME, offset=X+Y+Z (station/faults.py)",
+        "finger=N, part=NAME, offset=X+Y+Z (config/faults.py)",
     )
     r.add_argument("--meshcat", action="store_true", help="show the run live in Meshcat")
     r.add_argument("--html", default=None, help="write a self-contained Meshcat replay")

@@ -1,6 +1,6 @@
 # The shared control-phase library (Abe et al. §2.3.4): every phase once, by name.
 # Tasks (phases/tasks/*.yaml) are ordered lists of these names. Schema and conventions:
-# drake_kitting/controller/phases.py (class Phase). In short:
+# drake_kitting/config/phases.py (class Phase). In short:
 #   * 6-vectors and 6x6 gains: [x, y, z, rx, ry, rz], world frame, m, m/s, rad, rad/s.
 #     A gain may be a scalar, 6 entries (the diagonal) or a 6x6 matrix.
 #   * Finger vectors (q_d, k_fd, k_ff): per finger (spread, flex) [rad], fingers 1, 2, 3.

@@ -28,9 +28,9 @@ def _tripwire(*args, **kwargs):
 
 @pytest.fixture
 def no_simulation(monkeypatch):
+    import drake_kitting.bench.demo as demo
     import drake_kitting.kitting.experiments as experiments
     import drake_kitting.kitting.trial as trial
-    import drake_kitting.station.demo as demo
 
     monkeypatch.setattr(trial, "build_trial", _tripwire)
     monkeypatch.setattr(trial, "run_trial", _tripwire)

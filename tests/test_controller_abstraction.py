@@ -12,11 +12,11 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
+from drake_kitting.config.phases import phase_from_data
 from drake_kitting.controller.abstraction import Abstraction
 from drake_kitting.controller.parameters import ControllerConfig, PhaseParameters
-from drake_kitting.controller.phases import phase_from_data
-from drake_kitting.controller.robot_model import RobotModel, make_controller_plant
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.robot.arm_model import RobotModel, make_controller_plant
 
 Q_ARM = np.array([0.2, -1.7, 1.8, -1.6, -1.5, 0.3])
 Q_FINGERS = np.array([0.1, -1.2, -0.2, 0.4, 0.3, -1.5708])

@@ -6,18 +6,18 @@ import pytest
 from pydrake.common.value import Value
 from pydrake.systems.analysis import Simulator
 
+from drake_kitting.config.phases import phase_from_data
 from drake_kitting.controller.abstraction import AbstractData
-from drake_kitting.controller.parameters import ControllerConfig, PhaseParameters
-from drake_kitting.controller.phases import phase_from_data
-from drake_kitting.controller.robot_model import RobotModel
-from drake_kitting.station import hand_geometry as hg
-from drake_kitting.station.converters import (
+from drake_kitting.controller.converters import (
     CameraEnable,
     FingerTargets,
     SuctionCommands,
     TwistToJointRates,
     dls_joint_rates,
 )
+from drake_kitting.controller.parameters import ControllerConfig, PhaseParameters
+from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.robot.arm_model import RobotModel
 
 HOME = np.array([0.0, -1.8, 1.9, -1.67, -1.5708, 0.0])
 P_PT = np.array([-0.085, 0.0, 0.026])  # about finger 3's folded large cup

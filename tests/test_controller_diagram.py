@@ -6,10 +6,10 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_kitting.controller import bench_tick
+from drake_kitting.bench import tick as bench_tick
+from drake_kitting.config.phases import Phase, make_task
 from drake_kitting.controller.diagram import RAW_INPUTS, RAW_OUTPUTS, UPPER_INPUTS, build_controller
 from drake_kitting.controller.parameters import RUNNING
-from drake_kitting.controller.phases import Phase, make_task
 
 BLOCKS = (
     "abstraction",

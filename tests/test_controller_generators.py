@@ -7,13 +7,13 @@ from pydrake.common.value import Value
 from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 
+from drake_kitting.config.phases import phase_from_data
 from drake_kitting.controller.abstraction import AbstractData
 from drake_kitting.controller.arm_command_generator import ArmCommandGenerator
 from drake_kitting.controller.hand_command_generator import HandCommandGenerator, by_sides
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import PhaseParameters
-from drake_kitting.controller.phases import phase_from_data
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 DT = 0.001
 R_WP = RollPitchYaw(np.pi, 0.1, 0.4).ToRotationMatrix().matrix()

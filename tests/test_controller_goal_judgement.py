@@ -6,6 +6,7 @@ from pydrake.common.value import Value
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_kitting.config.phases import Phase, make_task
 from drake_kitting.controller.abstraction import AbstractData
 from drake_kitting.controller.goal_judgement import GoalJudgement, describe_status
 from drake_kitting.controller.parameters import (
@@ -17,7 +18,6 @@ from drake_kitting.controller.parameters import (
     RUNNING,
 )
 from drake_kitting.controller.phase_parameter_extractor import PhaseParameterExtractor
-from drake_kitting.controller.phases import Phase, make_task
 
 DT = 0.001
 

@@ -6,8 +6,8 @@ import pytest
 from pydrake.math import RigidTransform
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
-from drake_kitting.controller.robot_model import RobotModel
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.robot.arm_model import RobotModel
 
 RNG = np.random.default_rng(7)
 CONFIGS = [RNG.uniform([-0.5, -2.0] * 3, [1.5, 1.5] * 3) for _ in range(4)]

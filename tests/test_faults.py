@@ -23,6 +23,9 @@ from pydrake.systems.sensors import ImageRgba8U
 from test_controller_goal_judgement import Rig as GoalRig
 
 from drake_kitting.cli import main
+from drake_kitting.config.faults import FaultSpec, parse_fault_option
+from drake_kitting.config.phases import Phase
+from drake_kitting.config.scenario import load_scenario
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import (
     FAILED,
@@ -32,12 +35,10 @@ from drake_kitting.controller.parameters import (
     REASON_NO_GRIP,
     REASON_NO_SEAL,
 )
-from drake_kitting.controller.phases import Phase
 from drake_kitting.errors import InputError
 from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 from drake_kitting.paths import SCENARIOS_DIR
-from drake_kitting.station.faults import FaultInjector, FaultSpec, parse_fault_option
-from drake_kitting.station.scenario import load_scenario
+from drake_kitting.station.faults import FaultInjector
 
 DT = 0.001
 

@@ -153,7 +153,7 @@ def test_cli_diagram_names_the_five_blocks(tmp_path):
 
 
 def test_bench_render_and_step_measure_real_renders_and_steps():
-    from drake_kitting.bench import _render_and_step
+    from drake_kitting.bench.common import _render_and_step
 
     r = _render_and_step(5)
     assert r["render_ms_median"] > 0.1  # a real VTK render, not a cached image
@@ -163,16 +163,16 @@ def test_bench_render_and_step_measure_real_renders_and_steps():
 def test_bench_reports_the_hosts_python_speed_as_timeit_does():
     """``host_python_us`` times ``sum(range(1000))``: a thousand additions in Python take
     between 1 µs (faster than any CPython) and 1 ms."""
-    from drake_kitting.bench import host_python_speed_us
+    from drake_kitting.bench.common import host_python_speed_us
 
     assert 1.0 < host_python_speed_us() < 1000.0
 
 
 def test_plant_only_replay_reproduces_the_run_and_is_cheaper_than_it():
-    """The physics floor (station/bench_plant.py): the plant replayed alone on the recorded
+    """The physics floor (bench/plant.py): the plant replayed alone on the recorded
     inputs ends where the run's plant ended, bit for bit (here through the cup's touch-down,
     seal and lift), and costs less wall time than the whole run."""
-    from drake_kitting.station.bench_plant import bench_plant_floor
+    from drake_kitting.bench.plant import bench_plant_floor
 
     r = bench_plant_floor(
         "resin_case_10cm", time_limit=1.2, variants={"2 ms": {"time_step": 0.002}}
@@ -211,9 +211,9 @@ def test_cli_run_writes_a_meshcat_replay_and_a_plot(tmp_path):
 def test_the_mark_is_looked_for_at_its_size_and_turn_in_the_tasks_mark_view():
     """trial._mark_area_px / _mark_view_yaw: from the task's ``mark`` phase (stand-off, yaw)."""
     from drake_kitting.config.part import load_part
-    from drake_kitting.controller.phases import load_task
+    from drake_kitting.config.phases import load_task
+    from drake_kitting.config.scenario import load_scenario
     from drake_kitting.kitting.trial import _mark_area_px, _mark_view_yaw
-    from drake_kitting.station.scenario import load_scenario
 
     camera = load_scenario(None).camera
     pinch_2 = load_task(task_path("pinch_2"))
@@ -234,10 +234,10 @@ def test_the_mark_bar_and_the_pick_view_are_turned_off_the_pixel_rows():
     """The guide mark's bar is read from the fixture model (20° from the mark frame's x) and the
     small-cup task's pick view turns the camera -15°: seen by cameras aligned to those frames,
     neither the bar nor the 1 cm part lies along the pixel rows."""
-    from drake_kitting.controller.phases import load_task
+    from drake_kitting.config.phases import load_task
+    from drake_kitting.config.scenario import load_scenario
     from drake_kitting.kitting.trial import _mark_bar_yaw, _pick_view_yaw
     from drake_kitting.station.build import make_station
-    from drake_kitting.station.scenario import load_scenario
 
     station = make_station(load_scenario(None), camera=False)
     assert math.degrees(_mark_bar_yaw(station)) == pytest.approx(20.0)

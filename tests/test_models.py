@@ -2,7 +2,7 @@
 
 Real Drake: every model is parsed into a MultibodyPlant through ``package://drake_kitting/...``.
 The arm is checked against the published UR5e DH forward kinematics, the hand against
-``drake_kitting.station.hand_geometry`` (the single source of its numbers and frames), the scene
+``drake_kitting.robot.hand_geometry`` (the single source of its numbers and frames), the scene
 models against their stated dimensions. Two short simulations at the station's 1 ms SAP step check
 that the PD-held hand (gravity on) is quiet and that the arm tracks a moving desired state.
 """
@@ -28,7 +28,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_kitting.paths import register_package
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 UR5E_URL = "package://drake_kitting/ur5e/ur5e.sdf"
 HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"

@@ -27,9 +27,9 @@ def test_draws_are_within_bounds_and_depend_only_on_seed_and_index():
 
 def test_camera_scale_error_changes_the_true_cameras_focal_length_only():
     """The trial's true camera has focal (1 + e) x nominal; the controller's K_cam is untouched."""
+    from drake_kitting.config.scenario import load_scenario
     from drake_kitting.kitting.montecarlo import trial_spec
     from drake_kitting.station.camera import camera_info
-    from drake_kitting.station.scenario import load_scenario
 
     nominal = camera_info(load_scenario().camera)
     d, spec = draw(5, 2), trial_spec("resin_part_1cm", 5, 2)

@@ -6,13 +6,13 @@ import textwrap
 import numpy as np
 import pytest
 
-from drake_kitting.controller.parameters import PhaseParameters
-from drake_kitting.controller.phases import (
+from drake_kitting.config.phases import (
     DEFAULT_LIBRARY,
     load_phase_library,
     load_task,
     phase_from_data,
 )
+from drake_kitting.controller.parameters import PhaseParameters
 from drake_kitting.errors import InputError
 from drake_kitting.paths import PHASES_DIR
 

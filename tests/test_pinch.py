@@ -15,10 +15,10 @@ import math
 import numpy as np
 from pydrake.math import RotationMatrix
 
+from drake_kitting.bench.rig import DOWN, build_rig
 from drake_kitting.config.part import load_part
-from drake_kitting.station import hand_geometry as hg
-from drake_kitting.station.rig import DOWN, build_rig
-from drake_kitting.station.scenario import PartPlacement, load_scenario, pose6
+from drake_kitting.config.scenario import PartPlacement, load_scenario, pose6
+from drake_kitting.robot import hand_geometry as hg
 
 PART = "pcb"
 LARGE = 0  # cup index j of the large (tip-side) cup

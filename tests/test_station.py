@@ -9,17 +9,17 @@ import pytest
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
+from drake_kitting.bench.rig import DOWN, build_rig
 from drake_kitting.config.part import load_part
-from drake_kitting.errors import InputError
-from drake_kitting.station import hand_geometry as hg
-from drake_kitting.station.build import fix_default_inputs, make_station
-from drake_kitting.station.rig import DOWN, build_rig
-from drake_kitting.station.scenario import (
+from drake_kitting.config.scenario import (
     PartPlacement,
     load_scenario,
     pose6,
     scenario_from_dict,
 )
+from drake_kitting.errors import InputError
+from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.station.build import fix_default_inputs, make_station
 
 F3_LARGE = hg.cup_names().index("finger_3_cup_large")
 F3_SMALL = hg.cup_names().index("finger_3_cup_small")

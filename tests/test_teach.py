@@ -6,9 +6,9 @@ import math
 import pytest
 
 from drake_kitting.config.part import load_part
+from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.errors import InputError
 from drake_kitting.kitting.teach import optical_centre, teach_feature
-from drake_kitting.station.scenario import CameraConfig
 
 CAMERA = CameraConfig()
 

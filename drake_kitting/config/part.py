@@ -56,7 +56,7 @@ points ``grasp_point ± grasp_width/2 · x_G`` must lie on the part's surface (w
 The surface checks are skipped when a collision primitive is a mesh. ``grip_scale`` (pinch only,
 0 < s ≤ 4, default 1): the multiple of the phases' squeeze (``f_fng_ref``) this part needs,
 e.g. for a part heavier than the PCB the pinch phases were tuned on
-(:meth:`~drake_kitting.controller.phases.Task.with_grip_scale`).
+(:meth:`~drake_kitting.config.phases.Task.with_grip_scale`).
 ``place_residual`` ([x, y] m, each within ±5 mm, default 0) and ``place_residual_yaw_deg``
 (±5°, default 0): the place teach, where an error-free cycle leaves the part in its seat frame
 (measured by ``python -m drake_kitting.kitting.teach_place PART``); the upper system touches

@@ -6,9 +6,10 @@
 * :mod:`.hand_command_generator` — ハンド指令値生成 (eq. 4 → q_cmd)
 * :mod:`.goal_judgement` — 目標達成判定 (ε_arm, ε_hnd → phase id, status)
 
-Phases and tasks as data: :mod:`.phases` (YAML schema and loaders), :mod:`.parameters` (the
+Phases and tasks as data: :mod:`drake_kitting.config.phases` (YAML schema and loaders);
+:mod:`.parameters` (the
 per-phase arrays the blocks use). The raw-layer converters are in
-:mod:`drake_kitting.station.converters`; :mod:`.diagram` wires everything
+:mod:`drake_kitting.controller.converters`; :mod:`.diagram` wires everything
 (:func:`build_controller`).
 """
 

@@ -65,8 +65,8 @@ from drake_kitting.controller.parameters import (
     TOOL_PINCH,
     ControllerConfig,
 )
-from drake_kitting.controller.robot_model import RobotModel
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.robot.arm_model import RobotModel
 
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF

@@ -29,7 +29,7 @@ from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 
 class ArmCommandGenerator(LeafSystem):

@@ -34,20 +34,20 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from drake_kitting.config.phases import Task
 from drake_kitting.controller.abstraction import Abstraction
 from drake_kitting.controller.arm_command_generator import ArmCommandGenerator
-from drake_kitting.controller.goal_judgement import GoalJudgement
-from drake_kitting.controller.hand_command_generator import HandCommandGenerator
-from drake_kitting.controller.parameters import ControllerConfig
-from drake_kitting.controller.phase_parameter_extractor import PhaseParameterExtractor
-from drake_kitting.controller.phases import Task
-from drake_kitting.controller.robot_model import RobotModel, make_controller_plant
-from drake_kitting.station.converters import (
+from drake_kitting.controller.converters import (
     CameraEnable,
     FingerTargets,
     SuctionCommands,
     TwistToJointRates,
 )
+from drake_kitting.controller.goal_judgement import GoalJudgement
+from drake_kitting.controller.hand_command_generator import HandCommandGenerator
+from drake_kitting.controller.parameters import ControllerConfig
+from drake_kitting.controller.phase_parameter_extractor import PhaseParameterExtractor
+from drake_kitting.robot.arm_model import RobotModel, make_controller_plant
 
 #: Station outputs the controller reads (same names on both sides).
 RAW_INPUTS = (

@@ -49,6 +49,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from drake_kitting.config.phases import CAMERA_FEATURES
 from drake_kitting.controller.parameters import (
     DONE,
     FAILED,
@@ -72,8 +73,7 @@ from drake_kitting.controller.parameters import (
     RUNNING,
     STATUS_NAMES,
 )
-from drake_kitting.controller.phases import CAMERA_FEATURES
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 _EPS_T = 1e-9  # s: tick times are sums of periods; compare durations with this slack
 _DID_NOTHING = EventStatus.DidNothing()  # returned by value: one object serves every tick

@@ -40,7 +40,7 @@ import numpy as np
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 _NJ = hg.NUM_FINGERS * hg.FINGER_JOINTS_PER_FINGER
 

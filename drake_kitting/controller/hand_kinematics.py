@@ -1,6 +1,6 @@
 """The three fingers' kinematics for the control tick: closed form, in plain floats.
 
-The same kinematics as ``station/hand_geometry.py`` (whose frames this module uses; the tests
+The same kinematics as ``robot/hand_geometry.py`` (whose frames this module uses; the tests
 check the two agree), written for the 1 ms tick: a few ``math`` calls per finger instead of
 dozens of small NumPy matrix products (each of which costs about a microsecond).
 
@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 _N = hg.NUM_FINGERS
 

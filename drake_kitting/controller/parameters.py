@@ -18,8 +18,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_kitting.config.loading import num, vec
-from drake_kitting.controller.phases import CAMERA_FEATURES, Phase, Task
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.config.phases import CAMERA_FEATURES, Phase, Task
+from drake_kitting.robot import hand_geometry as hg
 
 # Goal judgement's status codes (``status`` port, entry 0).
 RUNNING, DONE, FAILED = 0, 1, 2
@@ -92,7 +92,7 @@ class ControllerConfig:
     vacuum_threshold_kpa: float = num(30.0, positive=True)
     #: |v_arm| = sqrt(|v_T|² + (rotation_radius·|ω|)²) [m]: how much turning counts as motion.
     rotation_radius: float = num(0.05, nonnegative=True)
-    #: Damped least squares of x_cmd → joint rates (``station/converters.py``): the damping
+    #: Damped least squares of x_cmd → joint rates (``controller/converters.py``): the damping
     #: λ² = dls_damping² (1 − w/w₀)² applies while the manipulability w = |det J| of the 6x6
     #: tool-point Jacobian is below w₀ = ``dls_manipulability`` (UR5e: w ≈ 0.06 at the home pose,
     #: 0.005 with wrist 2 at 0.08 rad or the elbow at 0.3 rad from straight); above it, J⁻¹ exactly.

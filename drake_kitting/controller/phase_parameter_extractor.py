@@ -7,8 +7,8 @@ matching control phase parameters to each function (abstraction, goal judgement,
 from pydrake.common.value import Value
 from pydrake.systems.framework import LeafSystem
 
+from drake_kitting.config.phases import Task
 from drake_kitting.controller.parameters import RUNNING, PhaseParameters, task_parameters
-from drake_kitting.controller.phases import Task
 
 
 class PhaseParameterExtractor(LeafSystem):

@@ -29,9 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_kitting.config.scenario import Scenario, load_scenario
 from drake_kitting.errors import InputError
 from drake_kitting.kitting.trial import TrialRecord, TrialSpec, run_trial
-from drake_kitting.station.scenario import Scenario, load_scenario
 
 POSE_ERROR_BOUNDS = np.array([10.0, 10.0, 3.0, 1.5, 1.5, 1.5])  # mm, deg
 SCALE_ERROR = 0.30

@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from drake_kitting.config.part import PartSpec, half_extents
-from drake_kitting.station.scenario import Scenario, pose6
+from drake_kitting.config.scenario import Scenario, pose6
 
 #: A part counts as seated when within these of its seat (DESIGN §1: within 1 mm).
 POSITION_TOLERANCE_MM = 1.0

@@ -42,10 +42,10 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
 from drake_kitting.config.part import PartSpec, grasp_pose_in_part, part_sdf
+from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package
 from drake_kitting.station.camera import camera_info
-from drake_kitting.station.scenario import CameraConfig
 from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_half_pi
 
 #: Camera height above the feature while teaching [m].

@@ -6,7 +6,7 @@ part's seat in the fixture's guide) with errors; the controller never sees the t
 ends when the task's last phase ends (release done), fails or times out; the part is then left to
 settle and scored against its true seat (``scoring.py``).
 
-Faults (issue 5, ``station/faults.py``): the scenario's ``faults`` and the spec's. Scene faults
+Faults (issue 5, ``config/faults.py``): the scenario's ``faults`` and the spec's. Scene faults
 change the true world only (the given poses come from the world without them); signal faults
 insert a ``fault_injector`` between the controller and the station (without faults the diagram
 is exactly as before). A failed trial's ``failure_reason`` names the detection and the phase
@@ -28,7 +28,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
+from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
 from drake_kitting.config.part import PartSpec, grasp_pose_in_part, load_part
+from drake_kitting.config.phases import load_task
+from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
     RAW_INPUTS,
     RAW_OUTPUTS,
@@ -37,7 +40,6 @@ from drake_kitting.controller.diagram import (
 )
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
-from drake_kitting.controller.phases import load_task
 from drake_kitting.kitting.scoring import (
     ANGLE_TOLERANCE_DEG,
     POSITION_TOLERANCE_MM,
@@ -49,14 +51,7 @@ from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feat
 from drake_kitting.paths import task_file
 from drake_kitting.station.build import make_station
 from drake_kitting.station.camera import camera_info
-from drake_kitting.station.faults import (
-    SCENE_FAULTS,
-    FaultInjector,
-    FaultSpec,
-    apply_scene_faults,
-    validate_faults,
-)
-from drake_kitting.station.scenario import PartPlacement, Scenario, load_scenario, pose6
+from drake_kitting.station.faults import FaultInjector, apply_scene_faults
 from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec, wrap_half_pi
 
 #: Signals logged for the plots (controller outputs), and the logging period [s].
@@ -93,7 +88,7 @@ class TrialSpec:
     time_limit: float = 10.0
     #: Build the palm camera (False: no renderer; vision phases then see "no feature").
     camera: bool = True
-    #: Injected faults, besides the scenario's (``station/faults.py``).
+    #: Injected faults, besides the scenario's (``config/faults.py``).
     faults: list[FaultSpec] = field(default_factory=list)
     #: Give the place pose touched up by the part's taught place residual (False: as the
     #: upper system believes it; the place teach itself, ``kitting/teach_place.py``).

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_kitting.station.scenario import ArmConfig
+from drake_kitting.config.scenario import ArmConfig
 
 
 def _clip(x, lo, hi):

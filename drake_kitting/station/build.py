@@ -54,14 +54,14 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from drake_kitting.config.part import PartSpec, load_part, part_sdf
+from drake_kitting.config.scenario import Scenario, pose6
 from drake_kitting.paths import ARM_JOINT_NAMES, ARM_URL, HAND_URL, register_package
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.arm_driver import ArmDriver
 from drake_kitting.station.camera import CameraShutter, add_palm_camera
 from drake_kitting.station.hand_driver import HandDriver
 from drake_kitting.station.indexing import instance_actuator_indices, instance_position_indices
 from drake_kitting.station.pad_sensor import PadSensors
-from drake_kitting.station.scenario import Scenario, pose6
 from drake_kitting.station.suction import SuctionCups
 
 ARM_JOINTS = list(ARM_JOINT_NAMES)

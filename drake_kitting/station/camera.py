@@ -35,7 +35,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageRgba8U, RgbdSensor
 
-from drake_kitting.station.scenario import CameraConfig
+from drake_kitting.config.scenario import CameraConfig
 
 RENDERER = "drake_kitting_vtk"
 

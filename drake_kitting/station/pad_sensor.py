@@ -15,9 +15,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.config.scenario import PadSensorConfig
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.indexing import instance_position_indices
-from drake_kitting.station.scenario import PadSensorConfig
 
 _NOISE_TABLE = 4096
 

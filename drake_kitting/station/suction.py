@@ -39,8 +39,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from drake_kitting.station import hand_geometry as hg
-from drake_kitting.station.scenario import SuctionConfig
+from drake_kitting.config.scenario import SuctionConfig
+from drake_kitting.robot import hand_geometry as hg
 
 RIM_POINTS = 6
 #: Pressures below this [kPa] count as vented (the cup is skipped).

@@ -192,7 +192,7 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
     ``spec`` is assumed valid (:func:`validate_feature_spec`). Cost: one colour conversion or
     ``inRange``, one ``connectedComponentsWithStats`` (its cost does not grow with the number of
     noise specks, unlike a Python loop over contours), and pixel moments over the chosen blob's
-    bounding box only — see ``python -m drake_kitting.station.bench_vision``.
+    bounding box only — see ``python -m drake_kitting.bench.vision``.
     """
     if rgba.ndim != 3 or rgba.shape[2] not in (3, 4) or rgba.dtype != np.uint8:
         raise ValueError(f"expected an H×W×4 or H×W×3 uint8 image; got {rgba.dtype} {rgba.shape}")

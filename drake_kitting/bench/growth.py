@@ -1,6 +1,6 @@
 """How cost grows (issue 6): wall time of the station's scripted 4 s pick against the camera's
 frame rate and resolution (camera enabled throughout), and Monte Carlo wall time against trials
-and workers. ``python -m drake_kitting.bench_growth --out growth.png [--json FILE]``."""
+and workers. ``python -m drake_kitting.bench.growth --out growth.png [--json FILE]``."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import time
 
 
 def _pick_wall(rate_hz: float, width: int, height: int) -> tuple[float, int]:
-    from drake_kitting.station.bench_station import DURATION, scripted_pick
-    from drake_kitting.station.scenario import load_scenario
+    from drake_kitting.bench.station import DURATION, scripted_pick
+    from drake_kitting.config.scenario import load_scenario
 
     s = load_scenario()
     s = s.replace(camera=dataclasses.replace(s.camera, rate_hz=rate_hz, width=width, height=height))

@@ -4,7 +4,7 @@ Runs the raw data layer — plant, suction, pad sensors, drivers and the palm ca
 frame rate, enabled throughout — under ``ScriptedMotion``, and reports the real-time factor
 (simulated / wall time; median over repeats), the time per plant step, and the peak resident
 memory of the process. Run: ``drake-kitting bench-station`` or
-``python -m drake_kitting.station.bench_station``.
+``python -m drake_kitting.bench.station``.
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ import time
 
 import numpy as np
 
+from drake_kitting.bench.rig import build_rig
 from drake_kitting.config.part import load_part
-from drake_kitting.station import hand_geometry as hg
-from drake_kitting.station.rig import build_rig
-from drake_kitting.station.scenario import load_scenario, pose6
+from drake_kitting.config.scenario import load_scenario, pose6
+from drake_kitting.robot import hand_geometry as hg
 
 DURATION = 4.0
 

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
 
+from drake_kitting.config.faults import FaultSpec
 from drake_kitting.config.loading import from_data, load_yaml_dataclass, num, vec
 from drake_kitting.paths import SCENARIOS_DIR
-from drake_kitting.station.faults import FaultSpec
 
 #: Home: palm 250 mm above the table between the pick and place areas, approach axis down.
 UR5E_HOME = [2.872, -1.458, 2.008, -2.121, -1.571, -1.841]
@@ -130,7 +130,7 @@ class Scenario:
     camera: CameraConfig = field(default_factory=CameraConfig)
     #: Seed of every random draw of the station (sensor noise).
     seed: int = 0
-    #: Injected faults (``station/faults.py``; issue 5). Default: none.
+    #: Injected faults (``config/faults.py``; issue 5). Default: none.
     faults: list[FaultSpec] = field(default_factory=list)
 
     def replace(self, **changes) -> "Scenario":

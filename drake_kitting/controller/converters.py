@@ -16,7 +16,7 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import Saturation
 
 from drake_kitting.controller.parameters import ControllerConfig
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 try:  # NumPy's LAPACK gufuncs without the np.linalg wrappers: ~1.5 µs instead of ~10 µs.
     from numpy.linalg import _umath_linalg
@@ -55,7 +55,7 @@ class TwistToJointRates(LeafSystem):
     Output port: arm_joint_rate_command (6, rad/s), held between control ticks (state).
 
     Damped least squares (:func:`dls_joint_rates`) on the Jacobian of
-    ``MultibodyPlant.CalcJacobianSpatialVelocity`` (in ``controller/robot_model.py``), then, if
+    ``MultibodyPlant.CalcJacobianSpatialVelocity`` (in ``robot/arm_model.py``), then, if
     any joint would exceed its speed limit, the whole vector is scaled down (the tool keeps its
     direction of motion). Drake's ``DoDifferentialInverseKinematics`` was measured on this
     machine at ~70-80 µs per call (it solves a QP): most of the 100 µs budget of the whole

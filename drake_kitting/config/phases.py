@@ -40,7 +40,7 @@ from pathlib import Path
 from drake_kitting.config.loading import from_data, num, read_yaml, vec
 from drake_kitting.errors import InputError
 from drake_kitting.paths import PHASES_DIR
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 DEFAULT_LIBRARY = PHASES_DIR / "library.yaml"
 

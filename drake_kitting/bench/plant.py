@@ -10,7 +10,7 @@ and scenario), fixes those inputs step by step and times only ``Simulator.Advanc
 
 The replay reproduces the run's state (it checks the part's final pose, :data:`REPLAY_TOLERANCE`),
 so ``rtf_plant_only`` is the real-time factor the cycle could reach if every other system cost
-nothing. Run ``python -m drake_kitting.station.bench_plant [--part P] [--camera] [--variants]``
+nothing. Run ``python -m drake_kitting.bench.plant [--part P] [--camera] [--variants]``
 (JSON on stdout); ``--variants`` also prices other physics (a 2 ms step, the ``similar`` and
 ``lagged`` approximations) on the same recorded inputs.
 """
@@ -51,7 +51,7 @@ def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit
 
     Without the camera the part's camera-free task is run (as ``drake-kitting bench`` does);
     ``time_limit`` cuts the cycle short (tests)."""
-    from drake_kitting.bench import bench_trial_spec
+    from drake_kitting.bench.common import bench_trial_spec
     from drake_kitting.kitting.trial import build_trial, run_trial
 
     spec = bench_trial_spec(part, camera, time_limit)

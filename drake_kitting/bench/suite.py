@@ -5,7 +5,7 @@ converters, no physics), camera feature extraction (320×240 and 640×480), a pa
 and a station step at rest, the real-time factor of a full kitting cycle (the 1 cm part's task,
 which looks through the camera, and the 10 cm case's with no camera built; over wall time and
 over CPU time), the bound the plant alone sets on it (the case's cycle replayed on the plant and
-SceneGraph alone, ``station/bench_plant.py``), Monte Carlo throughput with 1 and 2 worker
+SceneGraph alone, ``bench/plant.py``), Monte Carlo throughput with 1 and 2 worker
 processes, and the peak memory of this process.
 """
 
@@ -18,12 +18,14 @@ import time
 
 import numpy as np
 
+from drake_kitting.bench.common import bench_trial_spec, host_python_speed_us
+
 
 def _render_and_step(repeats: int) -> dict:
     from pydrake.systems.analysis import Simulator
 
+    from drake_kitting.config.scenario import load_scenario
     from drake_kitting.station.build import fix_default_inputs, make_station
-    from drake_kitting.station.scenario import load_scenario
 
     st = make_station(load_scenario())
     sim = Simulator(st.diagram)
@@ -49,22 +51,6 @@ def _render_and_step(repeats: int) -> dict:
         "render_ms_median": statistics.median(renders),
         "render_ms_p90": float(np.percentile(renders, 90)),
     }
-
-
-def bench_trial_spec(part: str, camera: bool, time_limit: float = 10.0):
-    """The trial the benchmarks run for ``part``: its own task with the camera; without it, the
-    camera-free variant of its grasp method's task (the shipped tasks pick by the camera; for
-    the case: ``phases/tasks/large_suction_blind.yaml``). ValueError if there is none."""
-    from drake_kitting.config.part import load_part
-    from drake_kitting.kitting.trial import TrialSpec, task_path
-
-    task = None
-    if not camera:
-        blind = task_path(f"{load_part(part).grasp_method}_blind")
-        if not blind.exists():
-            raise ValueError(f"{part}: no camera-free task ({blind.name}); run it with the camera")
-        task = str(blind)
-    return TrialSpec(part=part, camera=camera, task=task, time_limit=time_limit)
 
 
 def _rtf(part: str, camera: bool, repeats: int) -> tuple[float, float]:
@@ -93,21 +79,10 @@ def _mc_rate(workers: int, trials: int) -> float:
     return 60.0 * trials / (time.perf_counter() - t0)
 
 
-def host_python_speed_us() -> float:
-    """This host's Python speed: the best of 5 timings of ``sum(range(1000))`` [µs], as
-    ``python3 -m timeit "sum(range(1000))"`` reports it. The tick and the Python share of a run
-    scale with it; it lets figures measured on different hosts be compared."""
-    import timeit
-
-    timer = timeit.Timer("sum(range(1000))")
-    number, _ = timer.autorange()
-    return 1e6 * min(timer.repeat(5, number)) / number
-
-
 def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
-    from drake_kitting.controller.bench_tick import bench_controller_tick, framework_overhead
-    from drake_kitting.station.bench_plant import bench_plant_floor
-    from drake_kitting.station.bench_vision import bench_vision
+    from drake_kitting.bench.plant import bench_plant_floor
+    from drake_kitting.bench.tick import bench_controller_tick, framework_overhead
+    from drake_kitting.bench.vision import bench_vision
 
     n = 1 if quick else 3
     out: dict = {"quick": quick, "host_python_us": host_python_speed_us()}
@@ -121,7 +96,7 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     out["rtf_full_cycle_no_camera"], out["cpu_rtf_full_cycle_no_camera"] = _rtf(
         "resin_case_10cm", False, n
     )
-    # The physics floor: the same case cycle's plant replayed alone (station/bench_plant.py).
+    # The physics floor: the same case cycle's plant replayed alone (bench/plant.py).
     floor = bench_plant_floor("resin_case_10cm")
     out["rtf_plant_only"] = floor["rtf_plant_only"]
     out["plant_share_of_run"] = floor["plant_share_of_run"]

@@ -11,10 +11,10 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import VectorLogSink
 
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.bench.scripted import ScriptedMotion, hand_pose_ik, rest_to_rest_path
+from drake_kitting.config.scenario import Scenario, pose6
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import make_station
-from drake_kitting.station.scenario import Scenario, pose6
-from drake_kitting.station.scripted import ScriptedMotion, hand_pose_ik, rest_to_rest_path
 
 #: Single-finger suction with finger 3: its cups face down, fingers 1 and 2 stowed.
 SUCTION_FINGERS = np.array([0.0, hg.FLEX_STOWED, 0.0, hg.FLEX_STOWED, 0.0, hg.FLEX_SUCTION])

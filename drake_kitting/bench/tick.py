@@ -18,7 +18,7 @@ The headline figures time the ticks as a run executes them: ``AdvanceTo`` 50 ms 
 (:func:`time_ticks_in_run`). The ``isolated`` figures make each tick its own ``AdvanceTo``
 (:func:`time_ticks`): conservative, as each call also redetermines the witness functions
 (about 1 µs per Python LeafSystem), which a run pays once per 50 ticks.
-Run ``python -m drake_kitting.controller.bench_tick`` for the figures (JSON on stdout).
+Run ``python -m drake_kitting.bench.tick`` for the figures (JSON on stdout).
 """
 
 import argparse
@@ -33,9 +33,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_kitting.config.phases import Phase, load_phase_library, make_task
 from drake_kitting.controller.diagram import RAW_OUTPUTS, build_controller
-from drake_kitting.controller.phases import Phase, load_phase_library, make_task
-from drake_kitting.station import hand_geometry as hg
+from drake_kitting.robot import hand_geometry as hg
 
 HOME = np.array([0.0, -1.8, 1.9, -1.67, -1.5708, 0.0])
 
@@ -271,7 +271,7 @@ def main(argv=None) -> int:
         help="also measure pydrake's own cost per Python event and per input Eval",
     )
     args = parser.parse_args(argv)
-    from drake_kitting.bench import host_python_speed_us
+    from drake_kitting.bench.common import host_python_speed_us
 
     result = {"host_python_us": host_python_speed_us(), **bench_controller_tick(args.repeats)}
     if args.overhead:

@@ -1,6 +1,6 @@
 """Time the palm camera feature extraction against the paper's 1 ms budget per frame.
 
-Run ``python -m drake_kitting.station.bench_vision [--repeats N] [--frame synthetic|rendered]``;
+Run ``python -m drake_kitting.bench.vision [--repeats N] [--frame synthetic|rendered]``;
 it prints a JSON dict. Only :func:`~drake_kitting.station.vision.extract_features` is timed (the
 render, ~3 ms per 320×240 frame with VTK, happens once before timing).
 

@@ -20,9 +20,9 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.sensors import CameraInfo
 
-from drake_kitting.station.bench_station import DURATION, scripted_pick
+from drake_kitting.bench.station import DURATION, scripted_pick
+from drake_kitting.config.scenario import load_scenario
 from drake_kitting.station.camera import RENDERER
-from drake_kitting.station.scenario import load_scenario
 
 
 def look_at(eye, target) -> RigidTransform:
