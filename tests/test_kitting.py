@@ -153,7 +153,7 @@ def test_cli_diagram_names_the_five_blocks(tmp_path):
 
 
 def test_bench_render_and_step_measure_real_renders_and_steps():
-    from drake_kitting.bench.common import _render_and_step
+    from drake_kitting.bench.suite import _render_and_step
 
     r = _render_and_step(5)
     assert r["render_ms_median"] > 0.1  # a real VTK render, not a cached image

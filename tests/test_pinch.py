@@ -117,9 +117,9 @@ def test_three_finger_pinch_lifts_the_pcb_and_holds_it_at_5_m_s2(record_property
     dt = np.diff(t).mean()
     accel = np.abs(np.convolve(y, [1, -2, 1], "valid")) / dt**2
     accel = np.convolve(accel, np.ones(15) / 15, "valid")  # 15 ms moving average
-    record_property("slip_mm", 1000 * slip)
+    record_property("slip_mm", float(1000 * slip))
     record_property("peak_accel_m_s2", float(accel.max()))
-    record_property("lift_mm", 1000 * lifted)
+    record_property("lift_mm", float(1000 * lifted))
     print(
         f"pinch: lifted {1000 * lifted:.1f} mm, peak acceleration {accel.max():.2f} m/s², "
         f"slip {1000 * slip:.3f} mm"

@@ -154,7 +154,7 @@ def test_small_cup_holds_off_centre_part_and_settles(record_property):
     assert rig.part_pose().translation()[2] > 0.04, "the small cup dropped the part"
     tilt = [math.degrees(math.acos(min(1.0, r[3][2, 2]))) for r in log if r[0] > 1.5]
     final = tilt[-1]
-    record_property("settled_tilt_deg", final)
+    record_property("settled_tilt_deg", float(final))
     print(f"1 cm part settles at {final:.2f} deg tilt on the small cup")
     assert max(tilt[-300:]) - min(tilt[-300:]) < 0.2, "the part is still swinging"
     assert final < 30.0

@@ -54,8 +54,8 @@ contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). I
 open up to 90 mm; the project brief sets the 20 mm lower bound), and the two contact
 points ``grasp_point ± grasp_width/2 · x_G`` must lie on the part's surface (within 0.5 mm).
 The surface checks are skipped when a collision primitive is a mesh. ``grip_scale`` (pinch only,
-0 < s ≤ 4, default 1): the multiple of the phases' squeeze (``f_fng_ref``) this part needs,
-e.g. for a part heavier than the PCB the pinch phases were tuned on
+0 < s ≤ 4, optional): a user's override of the squeeze rule (``controller/squeeze.py``, from
+the part's mass and friction), the multiple of the phases' squeeze (``f_fng_ref``)
 (:meth:`~drake_kitting.config.phases.Task.with_grip_scale`).
 ``place_residual`` ([x, y] m, each within ±5 mm, default 0) and ``place_residual_yaw_deg``
 (±5°, default 0): the place teach, where an error-free cycle leaves the part in its seat frame
@@ -189,10 +189,10 @@ class PartSpec:
     #: placed by guide contact (pushed into the corner); a part placed by the camera on the
     #: guide's mark is seated clear of the walls, which it must not touch on the way down.
     seat_clearance: float = num(0.0, nonnegative=True, max=0.01)
-    #: Pinch only: the multiple of the phase library's squeeze (every phase's ``f_fng_ref``,
-    #: eq. 4's set-point) this part needs, e.g. 2 for a part twice as heavy as the PCB the
-    #: library was tuned on. Part data, so that the same task and phases kit it.
-    grip_scale: float = num(1.0, positive=True, max=4.0)
+    #: Pinch only, an optional user override: the multiple of the phase library's squeeze
+    #: (eq. 4's set-point ``f_fng_ref``). Omitted (None): the squeeze rule of
+    #: ``controller/squeeze.py`` sets it from the part's mass and friction.
+    grip_scale: float | None = field(default=None, metadata={"positive": True, "max": 4.0})
     #: The place teach (``kitting/teach_place.py``): where a cycle without pose or sensor
     #: errors leaves the part in its seat, [x, y] in the seat frame [m], and its yaw there
     #: [deg]. The upper system gives the place pose shifted by the opposite (``trial.py``), as a
@@ -586,7 +586,7 @@ def _validate_grasp(spec: PartSpec, lo: np.ndarray, hi: np.ndarray, file) -> Non
             )
     elif spec.grasp_width is not None:
         raise InputError(file, "grasp_width", f"only for pinch methods, not {spec.grasp_method}")
-    if spec.grip_scale != 1.0 and not pinch:
+    if spec.grip_scale is not None and not pinch:
         raise InputError(file, "grip_scale", f"only for pinch methods, not {spec.grasp_method}")
     if spec.task and not paths.task_file(spec.task).is_file():
         raise InputError(

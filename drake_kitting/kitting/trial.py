@@ -40,6 +40,7 @@ from drake_kitting.controller.diagram import (
 )
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
+from drake_kitting.controller.squeeze import squeeze_scale
 from drake_kitting.kitting.scoring import (
     ANGLE_TOLERANCE_DEG,
     POSITION_TOLERANCE_MM,
@@ -235,10 +236,19 @@ def place_touch_up(part: PartSpec) -> RigidTransform:
     return RigidTransform(R, [x, y, 0.0]).inverse()
 
 
+def grip_scale(task, part: PartSpec) -> float:
+    """The multiple of the task's squeeze that kits ``part``: its file's ``grip_scale`` if it
+    gives one (a user's override), else the squeeze rule from its mass and friction."""
+    if part.grip_scale is not None:
+        return part.grip_scale
+    return squeeze_scale(task, part.mass, part.contact.mu_dynamic)
+
+
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
-    task = load_task(spec.task or part_task_path(part)).with_grip_scale(part.grip_scale)
+    task = load_task(spec.task or part_task_path(part))
+    task = task.with_grip_scale(grip_scale(task, part))
     scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(

@@ -73,8 +73,11 @@ CUP_RADIUS = (0.010, 0.003)
 #: Height of the cup body from the finger's inner face to the lip, at zero push-in.
 CUP_HEIGHT = (0.012, 0.012)
 CUP_NAMES = ("large", "small")
+#: The cups' rubber: friction coefficient (static and dynamic, models/hand/three_finger_hand.sdf).
+PAD_FRICTION = 1.0
 
-#: Pad mount compliance (per joint): stiffness and damping of the PD actuators held at zero.
+#: Pad mount compliance (per joint): stiffness and damping of the PD actuators held at zero. The
+#: hand's catalogue values: the station simulates them, the controller believes them (eq. 6's k_p).
 PUSH_STIFFNESS = 2000.0  # N/m
 PUSH_DAMPING = 6.0  # N s/m
 TILT_STIFFNESS = 0.20  # N m/rad

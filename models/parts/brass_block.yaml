@@ -35,10 +35,6 @@ geometry:
 grasp_point: [0.0, 0.0, 0.020]
 grasp_yaw_deg: 90.0
 grasp_width: 0.030
-# 0.27 kg, against the PCB's 22 g the pinch phases were tuned on: three times their squeeze
-# once held (finger 3 4.5 mm of push-in, 9 N; 1 and 2 half of it each). Measured: at 2x it
-# slipped out at the transfer's start.
-grip_scale: 3.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:
   kind: color_blob

@@ -34,8 +34,6 @@ geometry:
 grasp_point: [0.0069, 0.0, 0.020]
 grasp_yaw_deg: 90.0
 grasp_width: 0.030
-# 0.31 kg: three times the pinch phases' squeeze once held (as the brass block).
-grip_scale: 3.0
 # Pixel areas: default palm camera (f ≈ 156 px) at 0.06..0.25 m from the part.
 visual_feature:
   kind: color_blob
