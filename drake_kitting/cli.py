@@ -233,9 +233,17 @@ def _cmd_montecarlo(args) -> int:
     from drake_kitting.kitting.montecarlo import (
         check_scheduler_address,
         connect_scheduler,
+        montecarlo_keys,
         plot_histograms,
         run_montecarlo,
         summarize,
+    )
+    from drake_kitting.kitting.records import (
+        in_job_order,
+        interrupted_message,
+        load_stream,
+        open_stream,
+        stream_file,
     )
 
     # Every input is checked before anything is simulated (and before any connection).
@@ -255,15 +263,32 @@ def _cmd_montecarlo(args) -> int:
     scenario = _scenario_arg(args.scenario)
     _out_path(args.json, "--json")
     _out_path(args.plot, "--plot")
+    # What decides the jobs: a --resume file must be of a run with the same.
+    header = {
+        "command": "montecarlo",
+        "parts": parts,
+        "trials": args.trials,
+        "seed": args.seed,
+        "scenario": args.scenario,
+    }
+    keys = montecarlo_keys(parts, args.trials, args.seed)
+    done = load_stream(args.resume, header, keys) if args.resume is not None else {}
+    if args.resume is not None:
+        print(f"resuming {args.resume}: {len(done)} of {len(keys)} trials finished")
     client = connect_scheduler(args.scheduler) if args.scheduler is not None else None
+    stream = None
     try:
-        with tqdm(
-            total=len(parts) * args.trials,
-            desc="montecarlo",
-            unit="trial",
-            disable=args.no_progress,
-        ) as bar:
-            records = run_montecarlo(
+        with (
+            open_stream(stream_file(args.json, args.resume), header, done) as stream,
+            tqdm(
+                total=len(keys),
+                initial=len(done),
+                desc="montecarlo",
+                unit="trial",
+                disable=args.no_progress,
+            ) as bar,
+        ):
+            new = run_montecarlo(
                 parts,
                 args.trials,
                 seed=args.seed,
@@ -271,15 +296,137 @@ def _cmd_montecarlo(args) -> int:
                 progress=bar,
                 scheduler=client,
                 scenario=scenario,
+                on_record=stream.write if stream is not None else None,
+                skip=done,
             )
+    except KeyboardInterrupt:
+        print(interrupted_message(stream), file=sys.stderr)
+        return 130
     finally:
         if client is not None:
             client.close()
+    records = in_job_order(keys, done, new)
     print(summarize(records))
     if args.json:
         _write_json(args.json, records)
     if args.plot:
         plot_histograms(records, args.plot)
+    return 0 if all(r.success for r in records) else 1
+
+
+def _cmd_generalize(args) -> int:
+    import shutil
+    import tempfile
+
+    from tqdm import tqdm
+
+    from drake_kitting.kitting import generalize
+    from drake_kitting.kitting.montecarlo import (
+        check_scheduler_address,
+        connect_scheduler,
+        summarize,
+    )
+    from drake_kitting.kitting.records import (
+        in_job_order,
+        interrupted_message,
+        load_stream,
+        open_stream,
+        stream_file,
+    )
+
+    # Every input is checked before any part is generated or simulated (or any connection).
+    known = generalize.part_family.METHODS
+    if args.method != "all" and args.method not in known:
+        raise InputError(
+            CMDLINE,
+            "--method",
+            f"unknown grasp method {args.method!r} (one of {', '.join(known)}, or all)",
+        )
+    methods = list(known) if args.method == "all" else [args.method]
+    _at_least(args.parts, 1, "--parts")
+    _seed(args.seed)
+    if args.workers is not None:
+        _at_least(args.workers, 1, "--workers")
+        if args.scheduler is not None:
+            raise InputError(
+                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
+            )
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
+    _out_path(args.json, "--json")
+    _out_path(args.plot, "--plot")
+    keep = Path(args.keep_parts) if args.keep_parts is not None else None
+    if keep is not None:
+        if keep.exists() and not keep.is_dir():
+            raise InputError(CMDLINE, "--keep-parts", f"{keep} is a file, not a directory")
+        if not keep.parent.is_dir():
+            raise InputError(
+                CMDLINE, "--keep-parts", f"no such directory {str(keep.parent)!r} for {keep}"
+            )
+    header = generalize.run_header(methods, args.parts, args.seed, args.errors)
+    keys = generalize.generalize_keys(methods, args.parts, args.seed)
+    done = load_stream(args.resume, header, keys) if args.resume is not None else {}
+    if args.resume is not None:
+        print(f"resuming {args.resume}: {len(done)} of {len(keys)} trials finished")
+    client = connect_scheduler(args.scheduler) if args.scheduler is not None else None
+    if keep is not None:
+        keep.mkdir(exist_ok=True)
+    directory = keep or Path(tempfile.mkdtemp(prefix="drake_kitting_generalize_"))
+    stream = None
+    try:
+        with (
+            open_stream(stream_file(args.json, args.resume), header, done) as stream,
+            tqdm(
+                total=len(keys),
+                initial=len(done),
+                desc="generalize",
+                unit="trial",
+                disable=args.no_progress,
+            ) as bar,
+        ):
+            new = generalize.run_generalize(
+                methods,
+                args.parts,
+                args.seed,
+                directory,
+                errors=args.errors,
+                workers=args.workers or 1,
+                progress=bar,
+                scheduler=client,
+                on_record=stream.write if stream is not None else None,
+                skip=done,
+            )
+    except KeyboardInterrupt:
+        print(interrupted_message(stream), file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            client.close()
+        if keep is None:
+            shutil.rmtree(directory, ignore_errors=True)
+    records = in_job_order(keys, done, new)
+    print(summarize(records, by="grasp_method"))
+    failed = [r for r in records if not r.success]
+    if failed:
+        print(f"failed trials ({len(failed)}):")
+        for r in failed[:20]:
+            print(f"  {r.part}: {r.failure_reason}")
+        if len(failed) > 20:
+            print(f"  ... and {len(failed) - 20} more (see --json)")
+    if keep is not None:
+        print(f"part files in {keep}/ (rerun one: drake-kitting run --part {keep}/NAME.yaml)")
+        if failed and args.errors == "experiment2" and failed[0].seed <= SEED_MAX:
+            r = failed[0]
+            pick = " ".join(f"{v:g}" for v in generalize.PICK_ERROR_2)
+            place = " ".join(f"{v:g}" for v in generalize.PLACE_ERROR_2)
+            print(
+                f"  e.g. drake-kitting run --part {keep / (r.part + '.yaml')} --seed {r.seed} "
+                f"--pick-error {pick} --place-error {place}"
+            )
+    if args.json:
+        _write_json(args.json, records)
+    if args.plot:
+        generalize.plot_generalize(records, args.plot)
     return 0 if all(r.success for r in records) else 1
 
 
@@ -404,10 +551,85 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument(
         "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
     )
-    m.add_argument("--json", default=None)
+    m.add_argument(
+        "--json",
+        default=None,
+        metavar="FILE",
+        help="write the records as JSON, in job order; each record also streams, as its trial "
+        "ends, to the JSON Lines file beside it (FILE with .json replaced by .jsonl, or .jsonl "
+        "appended), so that a killed run keeps every finished trial",
+    )
+    m.add_argument(
+        "--resume",
+        default=None,
+        metavar="FILE",
+        help="a killed run's .jsonl: run only the trials it lacks (give the same --part, "
+        "--trials, --seed, --scenario) and append them to it; the records are those of an "
+        "uninterrupted run",
+    )
     m.add_argument("--plot", default=None, help="PNG of cycle-time and error histograms")
     m.add_argument("--no-progress", action="store_true")
     m.set_defaults(func=_cmd_montecarlo)
+
+    g = sub.add_parser(
+        "generalize",
+        help="kit generated parts (part_family) once each with their grasp method's task",
+        description="Generalization to unseen parts: --parts N generated parts of each grasp "
+        "method (part k from the family seed S), each kitted once by its grasp method's task at "
+        "the Experiment-2 pose errors (pick +10 mm / +1.5 deg, place -10 mm / -1.5 deg) or with "
+        "Monte Carlo draws (pose errors, +-30 % sensor scales; draw (S, k)). Prints per method "
+        "the success rate, cycle time and placement error p50/p95/max, and the failure reasons. "
+        "Exit 0 if every part was kitted, 1 otherwise, 2 on bad options.",
+    )
+    g.add_argument(
+        "--method", required=True, metavar="NAME|all", help="a grasp method, or 'all' (the four)"
+    )
+    g.add_argument("--parts", type=int, required=True, help="generated parts per grasp method")
+    g.add_argument("--seed", type=int, default=0, help="the family seed S (default 0)")
+    g.add_argument(
+        "--errors",
+        choices=("experiment2", "montecarlo"),
+        default="experiment2",
+        help="the given poses' errors: Experiment 2's (default) or Monte Carlo draws",
+    )
+    g.add_argument("--workers", type=int, default=None, help="local worker processes (default 1)")
+    g.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="run the trials on a Dask cluster, e.g. tcp://10.0.0.5:8786 (not with --workers); "
+        "each job carries its part file's text, so the workers need not share this disk",
+    )
+    g.add_argument(
+        "--json",
+        default=None,
+        metavar="FILE",
+        help="write the records as JSON, in job order; each also streams, as its trial ends, "
+        "to FILE with .json replaced by .jsonl (or .jsonl appended)",
+    )
+    g.add_argument(
+        "--plot",
+        default=None,
+        metavar="FILE",
+        help="PNG, per method: cycle-time and error histograms, error vs cycle time",
+    )
+    g.add_argument(
+        "--keep-parts",
+        default=None,
+        metavar="DIR",
+        help="save the generated part files in DIR (created; its parent must exist), e.g. to "
+        "rerun a failure with 'drake-kitting run --part DIR/NAME.yaml' (default: a temporary "
+        "directory, removed at the end)",
+    )
+    g.add_argument(
+        "--resume",
+        default=None,
+        metavar="FILE",
+        help="a killed run's .jsonl: run only the trials it lacks (same --method, --parts, "
+        "--seed, --errors) and append them to it",
+    )
+    g.add_argument("--no-progress", action="store_true")
+    g.set_defaults(func=_cmd_generalize)
 
     d = sub.add_parser("diagram", help="write the whole diagram as Graphviz dot (and SVG)")
     d.add_argument("--out", default="diagram.dot")

@@ -1,7 +1,13 @@
-"""Monte Carlo (issue 5): draws within bounds, same seeds → same records anywhere and always."""
+"""Monte Carlo (issue 5): draws within bounds, same seeds → same records anywhere and always.
+
+Issue 13 ("nothing finished is lost"): each record streams to the JSON Lines file beside
+``--json`` as its trial ends; a killed run keeps every finished trial and ``--resume`` runs only
+the missing ones, giving the uninterrupted run's records.
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -9,7 +15,12 @@ import sys
 import numpy as np
 import pytest
 
+from drake_kitting import paths
+from drake_kitting.cli import main
+from drake_kitting.kitting import montecarlo
 from drake_kitting.kitting.montecarlo import POSE_ERROR_BOUNDS, SCALE_ERROR, draw, run_montecarlo
+from drake_kitting.kitting.records import RecordStream, stream_path
+from drake_kitting.kitting.trial import TrialRecord
 
 
 def test_draws_are_within_bounds_and_depend_only_on_seed_and_index():
@@ -70,3 +81,127 @@ def test_the_same_seed_gives_bit_identical_records_in_two_runs(tmp_path):
     first, second = (out.read_text() for out in outs)
     assert first == second
     assert "wall_time_s" not in first
+
+
+# --- streaming and resuming (issue 13) -----------------------------------------------------------
+
+MC = ["montecarlo", "--part", "resin_case_10cm", "--trials", "3", "--seed", "11", "--no-progress"]
+HEADER = {
+    "command": "montecarlo",
+    "parts": ["resin_case_10cm"],
+    "trials": 3,
+    "seed": 11,
+    "scenario": None,
+}
+
+
+def test_the_stream_file_sits_beside_the_json_file(tmp_path):
+    assert stream_path(tmp_path / "mc.json") == tmp_path / "mc.jsonl"
+    assert str(stream_path("out/mc")) == "out/mc.jsonl"
+    assert str(stream_path("out/mc.txt")) == "out/mc.txt.jsonl"
+
+
+@pytest.mark.slow
+def test_a_killed_run_keeps_its_finished_trials_and_resume_runs_only_the_rest(tmp_path, capsys):
+    """3 trials uninterrupted (streamed); the same run killed after its first trial (a
+    KeyboardInterrupt from ``on_record``) and its last line cut short; ``--resume`` in a pool of
+    2 runs the 2 missing trials and gives the same final JSON, byte for byte (no wall time)."""
+    full = tmp_path / "full.json"
+    assert main([*MC, "--json", str(full)]) in (0, 1)
+    lines = (tmp_path / "full.jsonl").read_text().splitlines()
+    assert json.loads(lines[0]) == {"run": HEADER}
+    streamed = {
+        json.dumps(json.loads(line)["job"]): json.loads(line)["record"] for line in lines[1:]
+    }
+    final = json.loads(full.read_text())
+    assert len(streamed) == len(final) == 3
+    for k, record in enumerate(final):
+        job = {"part": "resin_case_10cm", "seed": 11, "trial": k}
+        kept = dict(streamed[json.dumps(job)])
+        assert kept.pop("wall_time_s") > 0.0
+        assert kept == record
+
+    killed = tmp_path / "killed.jsonl"
+    ran = []
+
+    def on_record(key, record):
+        stream.write(key, record)
+        ran.append(key)
+        raise KeyboardInterrupt
+
+    with RecordStream(killed, HEADER) as stream, pytest.raises(KeyboardInterrupt):
+        run_montecarlo(["resin_case_10cm"], 3, seed=11, on_record=on_record)
+    assert ran == [("resin_case_10cm", 11, 0)]
+    kept = killed.read_text().splitlines()
+    assert len(kept) == 2 and json.loads(kept[1])["record"]["trial"] == 0
+    with open(killed, "a") as f:
+        f.write(lines[2][:60])  # the kill also cut a line short
+
+    capsys.readouterr()
+    resumed = tmp_path / "resumed.json"
+    code = main([*MC, "--workers", "2", "--json", str(resumed), "--resume", str(killed)])
+    assert code in (0, 1)
+    assert f"resuming {killed}: 1 of 3 trials finished" in capsys.readouterr().out
+    assert resumed.read_text() == full.read_text()
+    after = killed.read_text().splitlines()
+    # The finished trial kept as it was (its wall time too), the 2 others appended: only they ran.
+    assert after[:2] == kept and len(after) == 4
+    assert sorted(json.loads(line)["job"]["trial"] for line in after[2:]) == [1, 2]
+    assert not (tmp_path / "resumed.jsonl").exists()
+
+
+def _tripwire(*args, **kwargs):
+    raise AssertionError("bad --resume must be rejected before anything is simulated")
+
+
+def _record(trial: int) -> TrialRecord:
+    return TrialRecord("resin_case_10cm", "large_suction", trial, 0, True, None, 3.0, 1.0, 0.1, [])
+
+
+@pytest.mark.parametrize(
+    "change, needles",
+    [
+        (["--seed", "12"], ("seed 11 there, 12 here",)),
+        (["--trials", "4"], ("trials 3 there, 4 here",)),
+        (["--part", "pcb"], ("parts",)),
+        (["--scenario", str(paths.SCENARIOS_DIR / "default.yaml")], ("scenario",)),
+    ],
+)
+def test_resume_rejects_the_file_of_another_run(capsys, monkeypatch, tmp_path, change, needles):
+    monkeypatch.setattr(montecarlo, "run_trial", _tripwire)
+    path = tmp_path / "run.jsonl"
+    RecordStream(path, HEADER).close()
+    before = path.read_text()
+    code = main([*MC, *change, "--resume", str(path)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith("error: <command line>: --resume: ") and "another run" in err[0]
+    for needle in needles:
+        assert needle in err[0]
+    assert path.read_text() == before
+
+
+def test_resume_rejects_a_missing_or_foreign_or_corrupt_file(capsys, monkeypatch, tmp_path):
+    monkeypatch.setattr(montecarlo, "run_trial", _tripwire)
+    cases = []
+    cases.append((tmp_path / "gone.jsonl", "no such file"))
+    empty = tmp_path / "empty.jsonl"
+    empty.write_text("")
+    cases.append((empty, "empty"))
+    not_ours = tmp_path / "list.jsonl"
+    not_ours.write_text("[1, 2]\n")
+    cases.append((not_ours, "not a run header"))
+    foreign = tmp_path / "foreign.jsonl"
+    with RecordStream(foreign, HEADER) as stream:
+        stream.write(("resin_case_10cm", 11, 7), _record(7))
+    cases.append((foreign, "not one of this run's"))
+    corrupt = tmp_path / "corrupt.jsonl"
+    with RecordStream(corrupt, HEADER) as stream:
+        stream.write(("resin_case_10cm", 11, 0), _record(0))
+    corrupt.write_text(corrupt.read_text() + "{garbage\n" + corrupt.read_text().splitlines()[1])
+    cases.append((corrupt, "line 3 is not a trial record"))
+    for path, words in cases:
+        code = main([*MC, "--resume", str(path)])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1, err
+        assert "--resume" in err[0] and words in err[0], err[0]

@@ -16,6 +16,10 @@ The same seed gives the same trial whatever the executor: a trial's draw depends
 local process pool (``workers`` > 1), or a Dask distributed cluster (``scheduler=ADDRESS``: every
 worker needs this package installed and, for part or scenario *files*, the same paths). The
 records come back in job order whichever runs them.
+
+Nothing finished is lost (issue 13): :func:`run_jobs` hands each record to ``on_record`` as its
+trial ends (the CLI streams it to a JSON Lines file, ``records.py``), and ``skip`` leaves out
+the jobs a resumed run already has. ``generalize.py`` runs its jobs through the same executors.
 """
 
 from __future__ import annotations
@@ -24,13 +28,14 @@ import dataclasses
 import math
 import multiprocessing
 import re
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
 
 from drake_kitting.config.scenario import Scenario, load_scenario
 from drake_kitting.errors import InputError
+from drake_kitting.kitting.records import job_key
 from drake_kitting.kitting.trial import TrialRecord, TrialSpec, run_trial
 
 POSE_ERROR_BOUNDS = np.array([10.0, 10.0, 3.0, 1.5, 1.5, 1.5])  # mm, deg
@@ -152,23 +157,87 @@ def connect_scheduler(address: str, option: str = "--scheduler"):
     return Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
 
 
-def _run_on_dask(jobs, scheduler, progress):
+def _run_on_dask(fn, todo, scheduler, finished) -> None:
     from distributed import as_completed
 
     own = isinstance(scheduler, str)
     client = connect_scheduler(scheduler) if own else scheduler
     try:
-        futures = client.map(_run_one, jobs, pure=False)
+        futures = client.map(fn, [job for _, job in todo], pure=False)
+        index = {f.key: i for f, (i, _) in zip(futures, todo, strict=True)}
         try:
-            for _ in as_completed(futures, loop=client.loop):
-                if progress is not None:
-                    progress.update(1)
-            return client.gather(futures)
+            for future, record in as_completed(futures, loop=client.loop, with_results=True):
+                finished(index[future.key], record)
         finally:
             client.cancel(futures)
     finally:
         if own:
             client.close()
+
+
+def run_jobs(
+    fn,
+    jobs,
+    keys,
+    workers: int = 1,
+    progress=None,
+    scheduler=None,
+    on_record=None,
+    skip=(),
+) -> list:
+    """``fn(job)`` (a module-level function returning a TrialRecord) for every job whose key
+    (``keys[i]`` of ``jobs[i]``) is not in ``skip``; the records in job order.
+
+    The executor: this process (``workers`` <= 1), a local forkserver process pool (``workers``
+    > 1), or a Dask cluster (``scheduler``: an address or a ``distributed.Client``, which is
+    left open). ``on_record(key, record)`` and ``progress.update(1)`` are called in this process
+    as each trial ends, in the order they end (the streaming of ``records.py``). If either
+    raises (e.g. a ``KeyboardInterrupt``), the trials not yet started are cancelled and the
+    exception propagates; the finished ones were all passed to ``on_record``.
+    """
+    skip = set(skip)
+    todo = [
+        (i, job) for i, (job, key) in enumerate(zip(jobs, keys, strict=True)) if key not in skip
+    ]
+    results: dict[int, TrialRecord] = {}
+
+    def finished(i, record):
+        results[i] = record
+        if on_record is not None:
+            on_record(keys[i], record)
+        if progress is not None:
+            progress.update(1)
+
+    if not todo:
+        pass
+    elif scheduler is not None:
+        _run_on_dask(fn, todo, scheduler, finished)
+    elif workers <= 1:
+        for i, job in todo:
+            finished(i, fn(job))
+    else:
+        # forkserver, not Linux's default fork: a fork copies the parent's threads' locks but
+        # not the threads (a Dask client's event loop, a renderer's, OpenMP's), and a worker that
+        # needs a lock held at the fork waits forever. Measured: the test suite hung in the pool
+        # test after the Dask tests (two idle workers blocked on a futex).
+        pool = ProcessPoolExecutor(
+            max_workers=workers, mp_context=multiprocessing.get_context("forkserver")
+        )
+        complete = False
+        try:
+            futures = {pool.submit(fn, job): i for i, job in todo}
+            for future in as_completed(futures):
+                finished(futures[future], future.result())
+            complete = True
+        finally:
+            # Interrupted: drop the trials not yet started (the running ones are waited for).
+            pool.shutdown(wait=True, cancel_futures=not complete)
+    return [results[i] for i, _ in todo]
+
+
+def montecarlo_keys(parts, trials: int, seed: int) -> list[tuple[str, int, int]]:
+    """The job keys of :func:`run_montecarlo`'s jobs, in job order."""
+    return [job_key(p, seed, k) for p in parts for k in range(trials)]
 
 
 def run_montecarlo(
@@ -179,6 +248,8 @@ def run_montecarlo(
     progress=None,
     scheduler=None,
     scenario: Scenario | None = None,
+    on_record=None,
+    skip=(),
 ):
     """All trials of all parts, in job order (part by part, ``k`` = 0 .. ``trials`` - 1).
 
@@ -187,52 +258,43 @@ def run_montecarlo(
     cluster instead. ``progress``: anything with ``update(n)`` (a ``tqdm`` bar), told of each
     finished trial. ``scenario``: the world of every trial (default ``scenarios/default.yaml``);
     its pad-sensor scales are replaced by the draws.
+
+    ``on_record(key, record)``: called as each trial ends (in the order they end), ``key`` its
+    job key ``(part, seed, k)`` (``records.job_key``); ``skip``: job keys not to run (a resumed
+    run's finished trials), whose records are then not in the returned list.
     """
     jobs = [(p, seed, k, scenario) for p in parts for k in range(trials)]
-    if scheduler is not None:
-        return _run_on_dask(jobs, scheduler, progress)
-    if workers <= 1:
-        results = map(_run_one, jobs)
-        pool = None
-    else:
-        # forkserver, not Linux's default fork: a fork copies the parent's threads' locks but
-        # not the threads (a Dask client's event loop, a renderer's, OpenMP's), and a worker that
-        # needs a lock held at the fork waits forever. Measured: the test suite hung in the pool
-        # test after the Dask tests (two idle workers blocked on a futex).
-        pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=multiprocessing.get_context("forkserver")
-        )
-        results = pool.map(_run_one, jobs)
-    records = []
-    try:
-        for r in results:
-            records.append(r)
-            if progress is not None:
-                progress.update(1)
-    finally:
-        if pool is not None:
-            pool.shutdown()
-    return records
+    return run_jobs(
+        _run_one,
+        jobs,
+        montecarlo_keys(parts, trials, seed),
+        workers=workers,
+        progress=progress,
+        scheduler=scheduler,
+        on_record=on_record,
+        skip=skip,
+    )
 
 
 def _pct(values, q):
     return float(np.percentile(values, q)) if values else float("nan")
 
 
-def plot_histograms(records, path: str) -> None:
-    """PNG: histograms of cycle time and placement error per part."""
+def plot_histograms(records, path: str, by: str = "part") -> None:
+    """PNG: histograms of cycle time and placement error per part (``by="grasp_method"``: per
+    grasp method)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    parts = list(dict.fromkeys(r.part for r in records))
-    fig, axes = plt.subplots(len(parts), 2, figsize=(9, 2.6 * len(parts)), squeeze=False)
-    for row, part in zip(axes, parts, strict=True):
-        rs = [r for r in records if r.part == part]
+    groups = list(dict.fromkeys(getattr(r, by) for r in records))
+    fig, axes = plt.subplots(len(groups), 2, figsize=(9, 2.6 * len(groups)), squeeze=False)
+    for row, group in zip(axes, groups, strict=True):
+        rs = [r for r in records if getattr(r, by) == group]
         row[0].hist([r.cycle_time_s for r in rs if r.cycle_time_s is not None], bins=20)
         row[0].set_xlabel("cycle time [s]")
-        row[0].set_title(part, fontsize=9)
+        row[0].set_title(group, fontsize=9)
         row[1].hist(
             [min(r.place_error_mm, 10.0) for r in rs if r.place_error_mm is not None], bins=20
         )
@@ -242,26 +304,34 @@ def plot_histograms(records, path: str) -> None:
     plt.close(fig)
 
 
-def summarize(records) -> str:
-    """Per part: success rate, cycle time and placement error p50 / p95 / max, failure reasons."""
+def failure_reasons(records) -> dict[str, int]:
+    """The failed records' reasons counted, each without its parenthesised detail."""
+    reasons: dict[str, int] = {}
+    for r in records:
+        if not r.success:
+            key = (r.failure_reason or "?").split(" (")[0]
+            reasons[key] = reasons.get(key, 0) + 1
+    return reasons
+
+
+def summarize(records, by: str = "part") -> str:
+    """Per part (``by="grasp_method"``: per grasp method): success rate, cycle time and
+    placement error p50 / p95 / max, failure reasons counted."""
+    width = max([18, *(len(str(getattr(r, by))) + 2 for r in records)])
     lines = [
-        f"{'part':<18}{'success':>9}  {'cycle p50/p95/max s':>22}  {'error p50/p95/max mm':>23}",
+        f"{by:<{width}}{'success':>9}  {'cycle p50/p95/max s':>22}  {'error p50/p95/max mm':>23}",
     ]
-    for part in dict.fromkeys(r.part for r in records):
-        rs = [r for r in records if r.part == part]
+    for group in dict.fromkeys(getattr(r, by) for r in records):
+        rs = [r for r in records if getattr(r, by) == group]
         ok = [r for r in rs if r.success]
         t = [r.cycle_time_s for r in rs if r.cycle_time_s is not None]
         e = [r.place_error_mm for r in rs if r.place_error_mm is not None]
         lines.append(
-            f"{part:<18}{100.0 * len(ok) / len(rs):>8.1f}%  "
+            f"{group:<{width}}{100.0 * len(ok) / len(rs):>8.1f}%  "
             f"{_pct(t, 50):>6.2f} /{_pct(t, 95):>6.2f} /{max(t, default=float('nan')):>6.2f}  "
             f"{_pct(e, 50):>7.2f} /{_pct(e, 95):>7.2f} /{max(e, default=float('nan')):>7.2f}"
         )
-        reasons: dict[str, int] = {}
-        for r in rs:
-            if not r.success:
-                key = (r.failure_reason or "?").split(" (")[0]
-                reasons[key] = reasons.get(key, 0) + 1
+        reasons = failure_reasons(rs)
         if reasons:
             lines.append("    failures: " + ", ".join(f"{k} ×{v}" for k, v in reasons.items()))
     return "\n".join(lines)

@@ -1,0 +1,171 @@
+"""``drake-kitting generalize`` (issue 13, item 2): generated parts (``part_family``) kitted once
+each by their grasp method's task, at the Experiment-2 errors; records streamed as montecarlo's.
+
+One real run of one part per grasp method (4 trials, in a pool of 2), and the bad options (exit
+2 with one line, nothing generated or simulated).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from drake_kitting.cli import main
+from drake_kitting.config.part import load_part
+from drake_kitting.kitting import generalize, part_family
+from drake_kitting.kitting.records import RecordStream
+
+FIELDS = {
+    "part",
+    "grasp_method",
+    "trial",
+    "seed",
+    "success",
+    "failure_reason",
+    "cycle_time_s",
+    "place_error_mm",
+    "place_angle_error_deg",
+    "phases",
+    "failure_phase",
+    "failure_time_s",
+    "faults",
+}
+SEED = 7
+
+
+@pytest.mark.slow
+def test_one_generated_part_per_method_is_kitted_and_kept(tmp_path, capsys):
+    out, parts, png = tmp_path / "gen.json", tmp_path / "parts", tmp_path / "gen.png"
+    argv = ["generalize", "--method", "all", "--parts", "1", "--seed", str(SEED), "--workers", "2"]
+    argv += ["--json", str(out), "--keep-parts", str(parts), "--plot", str(png), "--no-progress"]
+    code = main(argv)
+    stdout = capsys.readouterr().out
+    records = json.loads(out.read_text())
+    assert code == (0 if all(r["success"] for r in records) else 1)
+    assert [r["grasp_method"] for r in records] == list(part_family.METHODS)
+    for r, method in zip(records, part_family.METHODS, strict=True):
+        assert set(r) >= FIELDS, set(r) ^ FIELDS
+        assert r["part"] == generalize.part_name(method, SEED, 0)
+        assert r["trial"] == 0 and r["seed"] == SEED * 100003
+        assert r["success"] == (r["failure_reason"] is None)
+        # The kept part file is the one that was kitted, and reloads as a part.
+        path = parts / f"{r['part']}.yaml"
+        assert path.is_file()
+        spec = load_part(path)
+        assert (spec.name, spec.grasp_method) == (r["part"], method)
+        assert method in stdout
+    assert "success" in stdout and "cycle p50/p95/max" in stdout
+    # Streamed as the trials ended: the header and one line per trial, beside the JSON.
+    lines = (tmp_path / "gen.jsonl").read_text().splitlines()
+    assert json.loads(lines[0])["run"] == generalize.run_header(
+        list(part_family.METHODS), 1, SEED, "experiment2"
+    )
+    assert len(lines) == 5
+    assert png.stat().st_size > 0
+
+
+def test_a_worker_without_the_part_file_runs_from_the_shipped_text(tmp_path):
+    """A remote Dask worker does not share the disk: the job's text is written to a temporary
+    directory of its own (and removed); a worker that has the same file uses it."""
+    (path,) = part_family.generate_family("small_suction", 1, SEED, tmp_path)
+    text = Path(path).read_text()
+    gone = tmp_path / "elsewhere" / Path(path).name
+    job = generalize.GeneralizeJob("small_suction", SEED, 0, str(gone), text)
+    with generalize._part_file(job) as local:
+        assert Path(local) != gone and Path(local).read_text() == text
+        assert load_part(local).name == Path(path).stem
+        spec = generalize.job_spec(local, SEED, 0)
+        assert spec.part == local
+    assert not Path(local).exists()
+    same = generalize.GeneralizeJob("small_suction", SEED, 0, str(path), text)
+    with generalize._part_file(same) as local:
+        assert local == str(path)
+    stale = generalize.GeneralizeJob("small_suction", SEED, 0, str(path), text + "\n# other\n")
+    with generalize._part_file(stale) as local:
+        assert local != str(path)
+
+
+def test_the_errors_are_experiment_2s_or_a_monte_carlo_draw():
+    from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
+    from drake_kitting.kitting.montecarlo import draw
+
+    spec = generalize.job_spec("x/p.yaml", 3, 2)
+    assert (spec.pick_error, spec.place_error) == (PICK_ERROR_2, PLACE_ERROR_2)
+    assert spec.seed == 3 * 100003 + 2
+    drawn = generalize.job_spec("x/p.yaml", 3, 2, "montecarlo")
+    assert drawn.pick_error == draw(3, 2).pick_error
+    assert drawn.scenario.pad_sensor.push_scale == draw(3, 2).push_scale
+
+
+def _tripwire(*args, **kwargs):
+    raise AssertionError("bad options must be rejected before anything is generated or simulated")
+
+
+@pytest.fixture
+def nothing_run(monkeypatch):
+    from drake_kitting.kitting import montecarlo
+
+    monkeypatch.setattr(generalize, "run_trial", _tripwire)
+    monkeypatch.setattr(part_family, "generate_family", _tripwire)
+    monkeypatch.setattr(montecarlo, "_probe", _tripwire)
+
+
+def _expect_2(capsys, argv, *needles) -> str:
+    code = main(["generalize", *[str(a) for a in argv]])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    return lines[0]
+
+
+ALL = ["--method", "all", "--parts", "2"]
+
+
+@pytest.mark.parametrize(
+    "argv, needles",
+    [
+        (["--method", "vacuum", "--parts", "1"], ("--method", "unknown grasp method", "pinch_3")),
+        (["--method", "all", "--parts", "0"], ("--parts", "at least 1")),
+        (["--method", "pinch_2", "--parts", "-3"], ("--parts", "at least 1")),
+        (["--method", "all", "--parts", "x"], ("--parts", "invalid int")),
+        (["--parts", "1"], ("--method", "required")),
+        (["--method", "all"], ("--parts", "required")),
+        ([*ALL, "--seed", "-1"], ("--seed", "0..")),
+        ([*ALL, "--seed", str(2**32)], ("--seed",)),
+        ([*ALL, "--errors", "paper"], ("--errors", "invalid choice")),
+        ([*ALL, "--workers", "0"], ("--workers", "at least 1")),
+        ([*ALL, "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], ("--workers",)),
+        ([*ALL, "--scheduler", "localhost"], ("--scheduler", "HOST:PORT")),
+    ],
+)
+def test_generalize_rejects(capsys, nothing_run, argv, needles):
+    _expect_2(capsys, argv, *needles)
+
+
+def test_generalize_rejects_bad_paths_and_resume_files(capsys, nothing_run, tmp_path):
+    missing = tmp_path / "no" / "such"
+    for option in ("--json", "--plot"):
+        _expect_2(capsys, [*ALL, option, missing / "f"], option, "no such directory")
+    _expect_2(capsys, [*ALL, "--json", tmp_path], "--json", "is a directory")
+    _expect_2(capsys, [*ALL, "--keep-parts", missing], "--keep-parts", "no such directory")
+    a_file = tmp_path / "file.txt"
+    a_file.write_text("")
+    _expect_2(capsys, [*ALL, "--keep-parts", a_file], "--keep-parts", "not a directory")
+    _expect_2(capsys, [*ALL, "--resume", tmp_path / "gone.jsonl"], "--resume", "no such file")
+    other = tmp_path / "other.jsonl"
+    RecordStream(
+        other, generalize.run_header(list(part_family.METHODS), 2, 5, "experiment2")
+    ).close()
+    _expect_2(capsys, [*ALL, "--resume", other], "--resume", "another run", "seed 5 there, 0")
+    _expect_2(
+        capsys,
+        [*ALL, "--seed", "5", "--errors", "montecarlo", "--resume", other],
+        "--resume",
+        "errors",
+    )
+    assert not missing.exists() and not (tmp_path / "parts").exists()
