@@ -37,11 +37,34 @@ def true_seat_pose(scenario: Scenario, spec: PartSpec) -> RigidTransform:
     return pose6(scenario.fixture_pose) @ seat_in_fixture(spec)
 
 
-def placement_error(X_WP: RigidTransform, X_WS: RigidTransform) -> tuple[float, float]:
-    """(distance in mm, rotation angle in degrees) between the part's pose and its seat."""
+def round_about_z(spec: PartSpec) -> bool:
+    """Whether the part is a solid of revolution about its z axis: every collision primitive a
+    cylinder, capsule or sphere centred on that axis and upright. A turn about the axis then
+    leaves its shape, and so its seat, unchanged (an upright cylinder has no yaw to score)."""
+    prims = [g for g in spec.geometry if g.collision]
+    return bool(prims) and all(
+        g.shape in ("cylinder", "capsule", "sphere")
+        and abs(g.pose[0]) < 1e-9
+        and abs(g.pose[1]) < 1e-9
+        and (g.shape == "sphere" or (abs(g.pose[3]) < 1e-9 and abs(g.pose[4]) < 1e-9))
+        for g in prims
+    )
+
+
+def placement_error(
+    X_WP: RigidTransform, X_WS: RigidTransform, round_part: bool = False
+) -> tuple[float, float]:
+    """(distance in mm, rotation angle in degrees) between the part's pose and its seat.
+
+    For a part round about its z axis (:func:`round_about_z`) the angle is its tilt, the angle
+    between the two z axes: a turn about its own axis does not count."""
     X_SP = X_WS.inverse() @ X_WP
     distance = float(np.linalg.norm(X_SP.translation())) * 1000.0
-    angle = math.degrees(X_SP.rotation().ToAngleAxis().angle())
+    R = X_SP.rotation()
+    if round_part:
+        angle = math.degrees(math.acos(min(1.0, max(-1.0, float(R.matrix()[2, 2])))))
+    else:
+        angle = math.degrees(R.ToAngleAxis().angle())
     return distance, angle
 
 

@@ -46,6 +46,7 @@ from drake_kitting.kitting.scoring import (
     POSITION_TOLERANCE_MM,
     perturb,
     placement_error,
+    round_about_z,
     true_seat_pose,
 )
 from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
@@ -441,7 +442,7 @@ def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial 
 
     X_WP = trial.station.part_pose(ctx)
     X_WS = true_seat_pose(trial.scenario, trial.part)
-    err_mm, err_deg = placement_error(X_WP, X_WS)
+    err_mm, err_deg = placement_error(X_WP, X_WS, round_about_z(trial.part))
     phases = c.phase_log(ctx)
     seated = err_mm <= POSITION_TOLERANCE_MM and err_deg <= ANGLE_TOLERANCE_DEG
     success = status == DONE and seated
