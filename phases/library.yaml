@@ -617,17 +617,40 @@ phases:
     finish: arm
 
   # ------------------------------------------------------- two-finger pinch (1 and 2 face to face)
-  approach_pick_pinch_2:
-    <<: *approach_pick_pinch
-    description: over the given grasp point, 30 mm above, 1 and 2 facing each other, 3 stowed
-    # The closing axis is y_P: turn the tool frame 90 deg so that it lies along the grasp's x_G.
-    offset: [0, 0, -0.03, 0, 0, 90]
-    pinch_weights: [0.5, 0.5, 0]
+  view_part_pinch_2:
+    description: the palm camera 100 mm above the part's taught feature, the hand turned as at
+      the pick (1 and 2 facing each other, open; 3 stowed)
+    reference: pick_view
+    offset: [0, 0, -0.1, 0, 0, 90]
+    tool_point: camera
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]
-  descend_to_pinch_2:
-    <<: *descend_pinch
-    offset: [0, 0, 0, 0, 0, 90]
+    K_xa: [30, 30, 30, 10, 10, 10]
+    eps_arm: 0.02
+    v_max: 1.5
+    d_max: 10.0
+  approach_pick_by_view_pinch_2:
+    description: the pinch centre 30 mm straight above the grasp point as the camera found it
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 90]  # the view's (view_part_pinch_2)
+    # The closing axis is y_P: the tool frame turned 90 deg so that it lies along the grasp's x_G.
+    offset: [0, 0, 0.03, 0, 0, 90]
+    offset_frame: world
+    tool_point: pinch_centre
     pinch_weights: [0.5, 0.5, 0]
+    K_xa: [30, 30, 30, 10, 10, 10]
+    eps_arm: 0.01
+    v_max: 1.0
+    d_max: 10.0
+  descend_by_view_to_pinch_2:
+    <<: *descend_pinch
+    description: lower the open fingers to the grasp point as the camera found it
+    reference: pick_by_view
+    view_offset: [0, 0, -0.1, 0, 0, 90]
+    offset: [0, 0, 0, 0, 0, 90]
+    offset_frame: world
+    pinch_weights: [0.5, 0.5, 0]
+    K_xa: [30, 30, 30, 10, 10, 10]
+    d_max: 5.0
   close_pinch_2:
     <<: *close_pinch
     f_fng_ref: [0.0015, 0.0015, 0]

@@ -1,11 +1,11 @@
 """Behaviour preserved (issue 15): a few trials' JSON records, bit for bit as before the redesign.
 
 One trial per grasp method at the Experiment-2 errors, and one faulted trial, each compared
-field by field with ``tests/data/golden_records.json``, written by main before the redesign
-(78257c5). The simulation is deterministic for one build of Drake and NumPy, so equality is
+field by field with ``tests/data/golden_records.json``. It was written by main before the redesign
+(78257c5), and rewritten only where a commit changed the results on purpose (its message says
+how). The simulation is deterministic for one build of Drake and NumPy, so equality is
 exact; a change that moves any result on purpose rewrites the file, and says so in its commit:
-``python tests/test_golden_records.py --write``. The peg's record is a failure ("no camera
-feature ..."): that is today's behaviour, kept until the generality work changes it on purpose.
+``python tests/test_golden_records.py --write``.
 """
 
 import json

@@ -61,9 +61,13 @@ def test_small_part_experiment_2_conditions():
 
 def test_two_finger_pinch_part_kits_with_the_pinch_2_task():
     """The fourth grasp method (the paper had no such part): fingers 1 and 2 face to face,
-    placed by the camera on the guide's mark; no pose errors (with the Experiment-2 place
-    error the held peg hides the mark from the palm camera: README)."""
-    record, trial = run_trial(TrialSpec(part="plastic_peg"))
+    picked by the camera and placed by the camera on the guide's mark, at the Experiment-2
+    errors (the held peg would hide the mark: the camera looks at it past the peg,
+    ``kitting/mark_view.py``)."""
+    from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
+
+    spec = TrialSpec(part="plastic_peg", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
+    record, trial = run_trial(spec)
     print(record)
     assert trial.controller.task.file == str(task_path("pinch_2"))
     _check(record)
@@ -152,38 +156,73 @@ def test_cli_diagram_names_the_five_blocks(tmp_path):
         assert block in dot, block
 
 
-def test_bench_render_and_step_measure_real_renders_and_steps():
+def test_bench_render_and_step_run_on_the_station_and_its_palm_camera():
+    """The figures' code path (their values, like every timed figure, are ``drake-kitting
+    bench``'s: palm-camera render, station step at rest)."""
     from drake_kitting.bench.suite import _render_and_step
 
     r = _render_and_step(5)
-    assert r["render_ms_median"] > 0.1  # a real VTK render, not a cached image
-    assert r["plant_step_ms_median"] > 0.01
+    assert set(r) == {
+        "plant_step_ms_median",
+        "plant_step_ms_p90",
+        "render_ms_median",
+        "render_ms_p90",
+    }
 
 
-def test_bench_reports_the_hosts_python_speed_as_timeit_does():
-    """``host_python_us`` times ``sum(range(1000))``: a thousand additions in Python take
-    between 1 µs (faster than any CPython) and 1 ms."""
+def test_bench_host_python_speed_is_timeits_best_of_five_per_loop(monkeypatch):
+    """``host_python_us`` is what ``python3 -m timeit "sum(range(1000))"`` prints: timeit's own
+    loop count, the best of 5 repeats, per loop, in µs (here with timeit's clock replaced)."""
+    import timeit
+
     from drake_kitting.bench.common import host_python_speed_us
 
-    assert 1.0 < host_python_speed_us() < 1000.0
+    made = []
+
+    class Timer:
+        def __init__(self, stmt):
+            made.append(stmt)
+
+        def autorange(self):
+            return 20000, 0.3
+
+        def repeat(self, repeat, number):
+            assert (repeat, number) == (5, 20000)
+            return [0.31, 0.29, 0.5, 0.3, 0.33]
+
+    monkeypatch.setattr(timeit, "Timer", Timer)
+    assert host_python_speed_us() == pytest.approx(1e6 * 0.29 / 20000, rel=1e-12)
+    assert made == ["sum(range(1000))"]
 
 
-def test_plant_only_replay_reproduces_the_run_and_is_cheaper_than_it():
-    """The physics floor (bench/plant.py): the plant replayed alone on the recorded
-    inputs ends where the run's plant ended, bit for bit (here through the cup's touch-down,
-    seal and lift), and costs less wall time than the whole run."""
-    from drake_kitting.bench.plant import bench_plant_floor
+def test_plant_only_replay_reproduces_the_run_on_its_own_plant(monkeypatch):
+    """The physics floor (bench/plant.py): the plant replayed alone on the recorded inputs ends
+    where the run's plant ended, bit for bit (here through the cup's touch-down, seal and
+    lift); a variant is replayed on a plant of its own physics, over every recorded step. What
+    the replays cost (plant-only RTF above the run's, the 2 ms plant's) is ``drake-kitting
+    bench``'s."""
+    from drake_kitting.bench import plant as bench_plant
 
-    r = bench_plant_floor(
+    replays = []
+    real_replay = bench_plant.replay
+
+    def replay(scenario, initial, steps):
+        r = real_replay(scenario, initial, steps)
+        replays.append((r["plant"].time_step(), len(r["wall"]), len(steps)))
+        return r
+
+    monkeypatch.setattr(bench_plant, "replay", replay)
+    r = bench_plant.bench_plant_floor(
         "resin_case_10cm", time_limit=1.2, variants={"2 ms": {"time_step": 0.002}}
     )
     assert r["replay_part_position_diff_m"] == 0.0
     assert r["replay_faithful"]
     assert r["simulated_s"] > 1.4  # the cycle's first 1.2 s and the settle after it
-    assert 0.0 < r["plant_share_of_run"] < 1.0
-    assert r["rtf_plant_only"] > r["rtf_run"]
-    # Half the plant steps: a variant really is replayed on its own plant.
-    assert r["variants"]["2 ms"]["rtf_plant_only"] > 1.3 * r["rtf_plant_only"]
+    assert [(dt, n) for dt, n, _ in replays] == [
+        (0.001, replays[0][2] - 1),
+        (0.002, replays[0][2] - 1),
+    ]
+    assert set(r["variants"]) == {"2 ms"}
 
 
 def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_otherwise():
@@ -218,11 +257,12 @@ def test_the_mark_is_looked_for_at_its_size_and_turn_in_the_tasks_mark_view():
     camera = load_scenario(None).camera
     pinch_2 = load_task(task_path("pinch_2"))
     small = load_task(task_path("small_suction"))
-    lo, hi = _mark_area_px(pinch_2, camera)
+    bar = 0.024 * 0.006  # models/scene/place_fixture.sdf's guide_mark_visual
+    lo, hi = _mark_area_px(pinch_2, camera, bar)
     # Measured in the palm camera's image at the 2-finger pinch's 130 mm view: the bar 202 px,
     # the held peg's dark edge 503 px (the larger one was taken for the mark before).
     assert lo < 202 < hi < 503
-    lo_80, hi_80 = _mark_area_px(small, camera)
+    lo_80, hi_80 = _mark_area_px(small, camera, bar)
     assert lo_80 / lo == pytest.approx((0.13 / 0.08) ** 2)
     # The peg (grasp yaw 90°) is viewed with the hand turned -90° more: the bar at 0°; the 1 cm
     # part (grasp yaw -90°, no extra turn) at -90°.

@@ -54,7 +54,7 @@ contact faces along the closing axis ``x_G`` (see :func:`grasp_pose_in_part`). I
 open up to 90 mm; the project brief sets the 20 mm lower bound), and the two contact
 points ``grasp_point ± grasp_width/2 · x_G`` must lie on the part's surface (within 0.5 mm).
 The surface checks are skipped when a collision primitive is a mesh. ``grip_scale`` (pinch only,
-0 < s ≤ 4, optional): a user's override of the squeeze rule (``controller/squeeze.py``, from
+0 < s ≤ 4, optional): a user's override of the squeeze rule (``controller/handling.py``, from
 the part's mass and friction), the multiple of the phases' squeeze (``f_fng_ref``)
 (:meth:`~drake_kitting.config.phases.Task.with_grip_scale`).
 ``place_residual`` ([x, y] m, each within ±5 mm, default 0) and ``place_residual_yaw_deg``
@@ -191,7 +191,7 @@ class PartSpec:
     seat_clearance: float = num(0.0, nonnegative=True, max=0.01)
     #: Pinch only, an optional user override: the multiple of the phase library's squeeze
     #: (eq. 4's set-point ``f_fng_ref``). Omitted (None): the squeeze rule of
-    #: ``controller/squeeze.py`` sets it from the part's mass and friction.
+    #: ``controller/handling.py`` sets it from the part's mass and friction.
     grip_scale: float | None = field(default=None, metadata={"positive": True, "max": 4.0})
     #: The place teach (``kitting/teach_place.py``): where a cycle without pose or sensor
     #: errors leaves the part in its seat, [x, y] in the seat frame [m], and its yaw there

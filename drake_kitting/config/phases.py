@@ -273,6 +273,28 @@ class Task:
         ]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_hold_acceleration(self, a: float) -> "Task":
+        """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
+        it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no
+        ``r_d`` drives them, their ``d_max`` (its braking) at most ``a`` (0, "none", counts as
+        more). ``controller/handling.py``'s acceleration rule gives ``a`` from the part's data."""
+
+        def cap(v):
+            return a if v <= 0.0 else min(v, a)
+
+        phases = [
+            (
+                n,
+                dataclasses.replace(
+                    p, a_max=cap(p.a_max), d_max=p.d_max if any(p.r_d) else cap(p.d_max)
+                ),
+            )
+            if p.hold_vacuum
+            else (n, p)
+            for n, p in self.phases
+        ]
+        return Task(name=self.name, phases=phases, file=self.file)
+
 
 # --------------------------------------------------------------------------------------------
 # Normalisation of the flexible-shape fields before typed loading.

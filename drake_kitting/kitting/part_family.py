@@ -23,7 +23,7 @@ How a part is drawn (``docs/part_family.md`` has the reasoning and the measureme
    face clear of it); a pinch on two full-length faces, at the height
    :func:`pinch_grasp_height` derives from the fingertips' reach below the cups (over the
    guide's 6 mm walls) and the fingers' clearance above them, at the squeeze the trial's
-   squeeze rule will use (``controller/squeeze.py``: heavier parts, pads pushed in further).
+   squeeze rule will use (``controller/handling.py``: heavier parts, pads pushed in further).
    A grasp point farther from the centre of mass than the envelope allows is redrawn.
 4. Visual feature areas from the top face's area as the default palm camera sees it from
    0.05..0.25 m; the rest (``dissipation``, the seat clearance of the methods placed by the
@@ -48,7 +48,7 @@ from drake_kitting import paths
 from drake_kitting.config.part import GRASP_WIDTH_RANGE, load_part
 from drake_kitting.config.phases import load_task
 from drake_kitting.config.scenario import CameraConfig
-from drake_kitting.controller.squeeze import pad_part_friction, squeeze_scale
+from drake_kitting.controller.handling import pad_part_friction, squeeze_scale
 from drake_kitting.robot import hand_geometry as hg
 
 METHODS = ("large_suction", "small_suction", "pinch_2", "pinch_3")
@@ -326,7 +326,7 @@ def _task(method: str):
 
 def pinch_squeeze(method: str, mass_kg: float, mu_dynamic: float) -> float:
     """The multiple of the task's squeeze that kits a part (``trial.grip_scale``'s rule for a
-    part file without ``grip_scale``: ``controller/squeeze.py``); the pads push in as much more."""
+    part file without ``grip_scale``: ``controller/handling.py``); the pads push in as much more."""
     return squeeze_scale(_task(method), mass_kg, mu_dynamic)
 
 

@@ -29,7 +29,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
 from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
-from drake_kitting.config.part import PartSpec, grasp_pose_in_part, load_part
+from drake_kitting.config.part import SUCTION_METHODS, PartSpec, grasp_pose_in_part, load_part
 from drake_kitting.config.phases import load_task
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
@@ -39,8 +39,9 @@ from drake_kitting.controller.diagram import (
     connect_to_station,
 )
 from drake_kitting.controller.goal_judgement import describe_failure
+from drake_kitting.controller.handling import hold_acceleration, squeeze_scale
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
-from drake_kitting.controller.squeeze import squeeze_scale
+from drake_kitting.kitting.mark_view import MarkView, mark_view, with_mark_view
 from drake_kitting.kitting.scoring import (
     ANGLE_TOLERANCE_DEG,
     POSITION_TOLERANCE_MM,
@@ -164,9 +165,10 @@ def _true_mark_pose(station) -> RigidTransform:
     return plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), frame)
 
 
-def _mark_bar_yaw(station) -> float:
-    """The guide mark's bar turn about the mark frame's vertical [rad], read from the fixture
-    model (``guide_mark_visual`` in ``models/scene/place_fixture.sdf``)."""
+def _mark_bar(station) -> tuple[float, float, float]:
+    """The guide mark's bar, read from the fixture model (``guide_mark_visual`` in
+    ``models/scene/place_fixture.sdf``): its turn about the mark frame's vertical [rad] and its
+    length and width [m]."""
     plant = station.plant
     frame = plant.GetFrameByName("guide_mark", plant.GetModelInstanceByName("place_fixture"))
     inspector = station.scene_graph.model_inspector()
@@ -175,8 +177,14 @@ def _mark_bar_yaw(station) -> float:
             # Both posed in the body frame (a body's geometry is registered to it).
             X_MV = frame.GetFixedPoseInBodyFrame().inverse() @ inspector.GetPoseInFrame(geometry)
             R = X_MV.rotation().matrix()
-            return math.atan2(R[1, 0], R[0, 0])
+            box = inspector.GetShape(geometry)
+            return math.atan2(R[1, 0], R[0, 0]), box.width(), box.depth()
     raise RuntimeError("the place fixture's guide_mark body has no guide_mark_visual")
+
+
+def _mark_bar_yaw(station) -> float:
+    """The guide mark's bar turn about the mark frame's vertical [rad] (:func:`_mark_bar`)."""
+    return _mark_bar(station)[0]
 
 
 def _first_phase(task, reference: str):
@@ -195,14 +203,12 @@ def _mark_view_yaw(task, part: PartSpec) -> float:
     return base + math.radians(phase.offset[5])
 
 
-#: The guide mark's bar (models/scene/place_fixture.sdf): 24 x 6 mm [m²].
-MARK_AREA = 0.024 * 0.006
 #: The mark's pixel area is looked for within these factors of its area as seen from the task's
 #: mark view (a dark pad or finger in the image is larger, a speck smaller).
 MARK_AREA_FACTORS = (0.5, 2.0)
 
 
-def _mark_area_px(task, camera) -> tuple[float, float]:
+def _mark_area_px(task, camera, area: float) -> tuple[float, float]:
     """[min, max] pixel area of the guide mark seen from the task's ``mark`` phase (its offset's
     stand-off) by the nominal camera; the default range [20, 5000] if the task has none.
     Measured: the 2-finger pinch looks at the mark from 130 mm with its dark cups in view; the
@@ -212,7 +218,7 @@ def _mark_area_px(task, camera) -> tuple[float, float]:
     if phase is None:
         return 20.0, 5000.0
     height = float(np.linalg.norm(phase.offset[0:3]))
-    area = MARK_AREA * (camera_info(camera).focal_x() / height) ** 2
+    area = area * (camera_info(camera).focal_x() / height) ** 2
     return MARK_AREA_FACTORS[0] * area, MARK_AREA_FACTORS[1] * area
 
 
@@ -245,11 +251,24 @@ def grip_scale(task, part: PartSpec) -> float:
     return squeeze_scale(task, part.mass, part.contact.mu_dynamic)
 
 
+def hold_acceleration_for(part: PartSpec) -> float:
+    """The acceleration rule (``controller/handling.py``) for a suction part: its centre of mass
+    below the lip and off the cup's axis, from its file's grasp point and mass properties."""
+    com = np.asarray(part.com, dtype=float)
+    g = np.asarray(part.grasp_point, dtype=float)
+    cup = 0 if part.grasp_method == "large_suction" else 1
+    below = float(g[2] - com[2])
+    offset = float(np.hypot(*(g[0:2] - com[0:2])))
+    return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup)
+
+
 def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     """Build the diagram of one trial (checks every input file before anything is simulated)."""
     part = load_part(spec.part)
     task = load_task(spec.task or part_task_path(part))
     task = task.with_grip_scale(grip_scale(task, part))
+    if part.grasp_method in SUCTION_METHODS:
+        task = task.with_hold_acceleration(hold_acceleration_for(part))
     scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(
@@ -261,6 +280,13 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     station = make_station(truth, meshcat=meshcat, camera=spec.camera)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
+    bar_yaw, bar_length, bar_width = _mark_bar(station)
+    shift = MarkView()
+    focal = camera_info(scenario.camera).focal_x()
+    if spec.camera:
+        size = (scenario.camera.width, scenario.camera.height)
+        shift = mark_view(task, part, focal, size, 0.5 * math.hypot(bar_length, bar_width))
+        task = with_mark_view(task, shift)
     controller = build_controller(builder, task, initial_finger_position=None)
     injector = None
     signal_faults = [f for f in faults if f.kind not in SCENE_FAULTS]
@@ -292,14 +318,20 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
         # vertical and looking down (R_M Rz(ψ) Rx(π)), the bar lies at image angle ψ − β:
         # ψ = the grasp yaw where the task's mark phases view it turned (``mark_grasp_yaw``)
         # plus the phase offset's yaw.
-        mark_lo, mark_hi = _mark_area_px(task, scenario.camera)
+        mark_lo, mark_hi = _mark_area_px(task, scenario.camera, bar_length * bar_width)
         mark = FeatureSpec(
             kind="dark_blob",
             tolerance=60.0,
             min_area_px=mark_lo,
             max_area_px=mark_hi,
             reference_px=centre,
-            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - _mark_bar_yaw(station)),
+            # Beside the held part's silhouette where it would hide the mark (mark_view.py),
+            # in the mark's own size as seen (focal length and depth errors cancel).
+            reference_shift_px=[shift.du, shift.dv] if shift.depth else [],
+            reference_size_px=math.sqrt(bar_length * bar_width) * focal / shift.depth
+            if shift.depth
+            else 0.0,
+            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - bar_yaw),
         )
         part_feature.reference_px = centre
         # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).

@@ -70,6 +70,9 @@ FINGER_MASS = 0.08
 CUP_Z = (0.055, 0.025)
 #: Catalogue sizes (SMC ZP series): ZP20 (Ø20 mm) and ZP06 (Ø6 mm).
 CUP_RADIUS = (0.010, 0.003)
+#: What each cup holds at the supply's 60 kPa of vacuum over 80 % of its area [N] (the
+#: station simulates its own vacuum and area, ``scenarios/*.yaml`` ``suction``).
+CUP_HOLD_FORCE = tuple(60e3 * 0.8 * math.pi * r**2 for r in CUP_RADIUS)
 #: Height of the cup body from the finger's inner face to the lip, at zero push-in.
 CUP_HEIGHT = (0.012, 0.012)
 CUP_NAMES = ("large", "small")

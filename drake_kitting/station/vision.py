@@ -70,6 +70,13 @@ class FeatureSpec:
         reference_px: ``[u, v]`` where the feature's centroid appears when aligned; empty (the
             default) means the image centre ``((width-1)/2, (height-1)/2)``.
         reference_yaw: major-axis angle [rad] of the feature when aligned (see module docstring).
+        reference_shift_px: ``[du, dv]`` added to ``reference_px`` when the feature appears at
+            ``reference_size_px`` (the square root of its pixel area), and scaled by its size as
+            seen: a reference that stays at the same distance from the feature, measured in the
+            feature's own size, whatever the camera's focal length or depth (the mark seen beside
+            a held part, ``kitting/mark_view.py``). Empty: no shift.
+        reference_size_px: the feature's size [px] (square root of its area) at which
+            ``reference_shift_px`` holds; > 0 where a shift is given.
     """
 
     kind: str = "dark_blob"
@@ -79,6 +86,8 @@ class FeatureSpec:
     max_area_px: float = 20000.0
     reference_px: list[float] = field(default_factory=list)
     reference_yaw: float = 0.0
+    reference_shift_px: list[float] = field(default_factory=list)
+    reference_size_px: float = 0.0
 
 
 def _finite(x) -> bool:
@@ -120,6 +129,14 @@ def validate_feature_spec(spec: FeatureSpec, file, field: str) -> None:
         bad("reference_px", f"entries must be finite; got {ref}")
     if not _finite(spec.reference_yaw):
         bad("reference_yaw", f"must be finite; got {spec.reference_yaw}")
+    shift = list(spec.reference_shift_px)
+    if len(shift) not in (0, 2) or not all(_finite(c) for c in shift):
+        bad("reference_shift_px", f"must be 2 finite entries [du, dv] (or none); got {shift}")
+    if shift and not (_finite(spec.reference_size_px) and float(spec.reference_size_px) > 0.0):
+        bad(
+            "reference_size_px",
+            f"must be finite and > 0 with a shift; got {spec.reference_size_px}",
+        )
 
 
 @dataclass
@@ -242,6 +259,10 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
         u_ref, v_ref = float(spec.reference_px[0]), float(spec.reference_px[1])
     else:
         u_ref, v_ref = (width - 1) / 2.0, (height - 1) / 2.0
+    if len(spec.reference_shift_px) == 2:
+        scale = math.sqrt(area) / float(spec.reference_size_px)
+        u_ref += scale * float(spec.reference_shift_px[0])
+        v_ref += scale * float(spec.reference_shift_px[1])
     return Features(
         valid=True,
         du=u - u_ref,

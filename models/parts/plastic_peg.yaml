@@ -29,8 +29,3 @@ contact:
   mu_static: 0.3
   mu_dynamic: 0.25
   dissipation: 10.0
-# The place teach (python -m drake_kitting.kitting.teach_place plastic_peg): an error-free cycle
-# left the peg here in its seat (its mark view is 130 mm up, where a pixel of the mark's centroid
-# is 0.8 mm); the place pose is touched up by the opposite.
-place_residual: [0.001262, -0.000096]
-place_residual_yaw_deg: 0.416

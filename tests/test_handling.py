@@ -1,4 +1,5 @@
-"""The squeeze rule (controller/squeeze.py): a pinch's squeeze from the part's mass and friction."""
+"""The handling rules (controller/handling.py): a pinch's squeeze and a suction part's
+acceleration, from the part's data."""
 
 import re
 
@@ -7,7 +8,7 @@ import pytest
 from drake_kitting import paths
 from drake_kitting.config.part import load_part
 from drake_kitting.config.phases import load_task
-from drake_kitting.controller.squeeze import (
+from drake_kitting.controller.handling import (
     DESIGN_ACCELERATION,
     GRAVITY,
     MAX_SCALE,
@@ -60,3 +61,36 @@ def test_shipped_parts_take_the_rule_and_an_override_wins(tmp_path):
     f = tmp_path / "brass_block.yaml"
     f.write_text(text + "\ngrip_scale: 1.7\n")
     assert grip_scale(PINCH_3, load_part(f)) == 1.7
+
+
+def test_the_acceleration_rule_bounds_the_mounts_tilt_and_the_cups_torsion():
+    from drake_kitting.controller.handling import A_MAX, A_MIN, DESIGN_TILT, hold_acceleration
+
+    # Centre of mass 20 mm below the lip, on the axis: the tilt bound alone.
+    a = hold_acceleration(0.1, 0.02, 0.0, 0.5, cup=0)
+    assert 0.1 * a * 0.02 == pytest.approx(hg.TILT_STIFFNESS * DESIGN_TILT)
+    # Right under the lip and on the axis: no bound but the cap.
+    assert hold_acceleration(0.1, 0.0, 0.0, 0.5, cup=0) == A_MAX
+    # Off the axis on the small cup: the seal's torsion binds.
+    a = hold_acceleration(0.01, 0.0, 0.01, 0.5, cup=1)
+    held = pad_part_friction(0.5) * hg.CUP_HOLD_FORCE[1] * hg.CUP_RADIUS[1]
+    assert SAFETY_FACTOR * 0.01 * a * 0.01 == pytest.approx(held)
+    # Heavier or further off: never faster; never below the floor.
+    assert hold_acceleration(0.2, 0.02, 0.0, 0.5, 0) < hold_acceleration(0.1, 0.02, 0.0, 0.5, 0)
+    assert hold_acceleration(5.0, 0.04, 0.015, 0.3, 1) == A_MIN
+
+
+def test_with_hold_acceleration_caps_the_suction_holding_phases_only():
+    task = load_task(paths.task_file("large_suction"))
+    capped = dict(task.with_hold_acceleration(3.0).phases)
+    for name, p in task.phases:
+        c = capped[name]
+        if not p.hold_vacuum:
+            assert c == p
+            continue
+        assert c.a_max == (3.0 if p.a_max <= 0 else min(p.a_max, 3.0))
+        if any(p.r_d):
+            assert c.d_max == p.d_max  # a force-driven phase brakes on its own terms
+        else:
+            assert 0.0 < c.d_max <= 3.0
+    assert any(p.hold_vacuum and not any(p.r_d) for _, p in task.phases)

@@ -1,0 +1,94 @@
+"""How hard to squeeze and how hard to accelerate a held part, from the part's data (issue 13).
+
+The phase library is one for every part; these two rules adapt its holding phases to a part's
+mass, centre of mass and friction, so that a new part needs its data only.
+
+**The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
+holds while
+
+    2 μ N ≥ SF · m (g + a)
+
+with N the squeeze on each face, μ the friction between pad and part, m the part's mass, a the
+largest acceleration the arm gives it and SF a safety factor. The phase library's holding
+phases squeeze N₀ = k_p · f_fng_ref on a side (eq. 4's set-point: the push-in of the side's
+single finger, finger 3 in the 3-finger pinch, either finger in the 2-finger pinch), so a part
+needs the multiple
+
+    s = clip(SF · m (g + a) / (2 μ N₀), 1, S_MAX)
+
+of it (``Task.with_grip_scale``). μ is Drake's combination of the two materials' dynamic
+friction, 2 μ_part μ_pad / (μ_part + μ_pad) (SAP uses the dynamic coefficient). The paper sets
+grip forces by hand per phase; this rule is our addition, so that a new part needs only its mass
+and friction. A part file's ``grip_scale`` overrides it (a user's choice, not needed by any
+shipped or generated part).
+
+**The acceleration rule** (suction). A part held by one cup hangs on the cup's compliant mount:
+a horizontal acceleration a of the part, whose centre of mass lies h below the lip, loads the
+mount with a moment m a h, which tilts it by m a h / k_tilt (k_tilt the mount's catalogue tilt
+stiffness), swings the part and can twist it in the cup. The torsion about the cup's axis,
+m a d (d the centre of mass's horizontal offset from the cup), must stay below what the seal's
+friction holds, μ F r (F the cup's holding force, r its radius). The holding phases' speed
+limit ramps up and brakes no harder than
+
+    a_hold = min(k_tilt θ_d / (m h),  μ F r / (SF m d))
+
+(θ_d a design tilt of the mount, well inside its range), clipped to [A_MIN, A_MAX], and no
+harder than the phase's own ``a_max`` / ``d_max``. Measured on a generated 137 g box held 10 mm
+off its centre of mass (docs/design_notes.md): moved at the transfer's full rate it swung 14°
+and turned 22° in the cup; ramped at 6 m/s² it was seated within 0.5 mm.
+"""
+
+from __future__ import annotations
+
+from drake_kitting.robot import hand_geometry as hg
+
+GRAVITY = 9.81
+#: The largest acceleration of a held part the rule designs for [m/s²]: the pinch test lifts
+#: the PCB at 5 m/s² (tests/test_pinch.py).
+DESIGN_ACCELERATION = 5.0
+#: Safety factor on the friction the squeeze must hold.
+SAFETY_FACTOR = 2.0
+#: The hand's largest squeeze, as a multiple of the library's: the pads' push-in range.
+MAX_SCALE = 4.0
+#: The acceleration rule's design tilt of a cup's mount [rad] (its range is ±0.35).
+DESIGN_TILT = 0.1
+#: The acceleration rule's limits [m/s²]: the slowest it asks for, and "no limit" for parts
+#: whose centre of mass sits right under the cup.
+A_MIN, A_MAX = 1.0, 30.0
+
+
+def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:
+    """Drake's combined friction of two surfaces: 2 μ₁ μ₂ / (μ₁ + μ₂)."""
+    return 2.0 * mu_part * mu_pad / (mu_part + mu_pad)
+
+
+def library_squeeze(task) -> float:
+    """N₀ [N]: the squeeze on a side in the task's holding phases (the largest f_fng_ref, which is
+    the push-in of a side's single finger, times k_p); 0 if no phase holds a grip."""
+    return hg.PUSH_STIFFNESS * max((max(p.f_fng_ref) for _, p in task.phases), default=0.0)
+
+
+def squeeze_scale(task, mass: float, mu_part: float) -> float:
+    """s, the multiple of the task's squeeze a part of ``mass`` [kg] and dynamic friction
+    ``mu_part`` needs (the module's rule); 1 for a task that holds no grip."""
+    n0 = library_squeeze(task)
+    if n0 <= 0.0:
+        return 1.0
+    need = SAFETY_FACTOR * mass * (GRAVITY + DESIGN_ACCELERATION)
+    s = need / (2.0 * pad_part_friction(mu_part) * n0)
+    return min(max(s, 1.0), MAX_SCALE)
+
+
+def hold_acceleration(
+    mass: float, com_below_lip: float, com_offset: float, mu_part: float, cup: int
+) -> float:
+    """a_hold [m/s²], the acceleration rule for a part of ``mass`` [kg] held by cup ``cup`` (0
+    large, 1 small) with its centre of mass ``com_below_lip`` [m] below the lip and
+    ``com_offset`` [m] off the cup's axis (the module's rule)."""
+    limits = [A_MAX]
+    if com_below_lip > 0.0:
+        limits.append(hg.TILT_STIFFNESS * DESIGN_TILT / (mass * com_below_lip))
+    if com_offset > 0.0:
+        torsion = pad_part_friction(mu_part) * hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]
+        limits.append(torsion / (SAFETY_FACTOR * mass * com_offset))
+    return max(A_MIN, min(limits))
