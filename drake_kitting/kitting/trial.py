@@ -30,7 +30,7 @@ from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
 from drake_kitting.config.part import SUCTION_METHODS, PartSpec, grasp_pose_in_part, load_part
-from drake_kitting.config.phases import load_task
+from drake_kitting.config.phases import Task, load_task
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
     RAW_INPUTS,
@@ -203,6 +203,9 @@ def _mark_view_yaw(task, part: PartSpec) -> float:
     return base + math.radians(phase.offset[5])
 
 
+#: The guide mark is the image's darkest thing (a black bar on a white patch; the pads and
+#: fingers are grey): a pixel is the mark's at or below this luma (0..255).
+MARK_LUMA_TOLERANCE = 60.0
 #: The mark's pixel area is looked for within these factors of its area as seen from the task's
 #: mark view (a dark pad or finger in the image is larger, a speck smaller).
 MARK_AREA_FACTORS = (0.5, 2.0)
@@ -262,10 +265,29 @@ def hold_acceleration_for(part: PartSpec) -> float:
     return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup)
 
 
-def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
-    """Build the diagram of one trial (checks every input file before anything is simulated)."""
-    part = load_part(spec.part)
-    task = load_task(spec.task or part_task_path(part))
+@dataclass
+class TrialInputs:
+    """A trial's inputs, loaded and checked once (:func:`resolve`): what :func:`build_trial`
+    builds from, with nothing left to read or check."""
+
+    spec: TrialSpec
+    part: PartSpec
+    #: The part's task, its holding phases adapted by the handling rules (``handling.py``).
+    task: Task
+    #: The world as the upper system believes it: the given poses come from it.
+    scenario: Scenario
+    #: The true world: ``scenario`` with the scene faults in it.
+    truth: Scenario
+    #: Every fault of the trial (the scenario's, then the spec's), checked against the task.
+    faults: list[FaultSpec]
+
+
+def resolve(spec: TrialSpec, part: PartSpec | None = None, task: Task | None = None) -> TrialInputs:
+    """Load and check everything a trial needs, before anything is built or simulated: the part
+    (or ``part``, already loaded), its task (or ``task``), the world and the faults. Every
+    problem is an InputError naming the file and the field."""
+    part = part or load_part(spec.part)
+    task = task or load_task(spec.task or part_task_path(part))
     task = task.with_grip_scale(grip_scale(task, part))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part))
@@ -274,79 +296,138 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
     faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(
         spec.faults, "<trial spec>", "faults", names
     )
-    truth = scenario  # the world with the scene faults; the given poses come from `scenario`
+    truth = scenario
     if any(f.kind in SCENE_FAULTS for f in faults):
         truth = apply_scene_faults(scenario, faults, true_seat_pose)
-    station = make_station(truth, meshcat=meshcat, camera=spec.camera)
+    return TrialInputs(spec, part, task, scenario, truth, faults)
+
+
+def build_trial(spec: TrialSpec | TrialInputs, meshcat=None) -> Trial:
+    """Build the diagram of one trial from its inputs (a TrialSpec is resolved first, so every
+    input file is checked before anything is simulated)."""
+    inputs = spec if isinstance(spec, TrialInputs) else resolve(spec)
+    spec, part = inputs.spec, inputs.part
+    station = make_station(inputs.truth, meshcat=meshcat, camera=spec.camera)
     builder = DiagramBuilder()
     builder.AddSystem(station.diagram)
-    bar_yaw, bar_length, bar_width = _mark_bar(station)
-    shift = MarkView()
-    focal = camera_info(scenario.camera).focal_x()
+    bar = _mark_bar(station)
+    task, shift = inputs.task, MarkView()
     if spec.camera:
-        size = (scenario.camera.width, scenario.camera.height)
-        shift = mark_view(task, part, focal, size, 0.5 * math.hypot(bar_length, bar_width))
-        task = with_mark_view(task, shift)
+        task, shift = _see_mark_past_part(inputs, bar)
     controller = build_controller(builder, task, initial_finger_position=None)
-    injector = None
-    signal_faults = [f for f in faults if f.kind not in SCENE_FAULTS]
-    if signal_faults:
-        kinds = {f.kind for f in signal_faults}
-        size = (scenario.camera.width, scenario.camera.height)
-        injector = builder.AddSystem(
-            FaultInjector(
-                signal_faults,
-                names,
-                controller.config.control_period,
-                camera_image_size=size if spec.camera and "camera_blackout" in kinds else None,
-                camera_features=spec.camera and "no_feature" in kinds,
-            )
-        )
-        injector.set_name("fault_injector")
-    # The part's taught feature (kitting/teach.py), at the height of the task's view phase.
+    injector = _add_fault_injector(builder, inputs, controller)
     X_PF = grasp_pose_in_part(part)
-    part_feature = feature_spec(part)
-    view = _pick_view_height(task)
-    if spec.camera and view is not None:
-        taught = teach_feature(part, scenario.camera, height=view, view_yaw=_pick_view_yaw(task))
-        X_PF = taught.X_PF
-        part_feature.reference_yaw = taught.yaw
     if spec.camera:
-        centre = list(optical_centre(scenario.camera))
-        # The guide mark: a black bar turned by β from the mark frame's x
-        # (models/scene/place_fixture.sdf). Seen by a camera turned by ψ about the mark's
-        # vertical and looking down (R_M Rz(ψ) Rx(π)), the bar lies at image angle ψ − β:
-        # ψ = the grasp yaw where the task's mark phases view it turned (``mark_grasp_yaw``)
-        # plus the phase offset's yaw.
-        mark_lo, mark_hi = _mark_area_px(task, scenario.camera, bar_length * bar_width)
-        mark = FeatureSpec(
-            kind="dark_blob",
-            tolerance=60.0,
-            min_area_px=mark_lo,
-            max_area_px=mark_hi,
-            reference_px=centre,
-            # Beside the held part's silhouette where it would hide the mark (mark_view.py),
-            # in the mark's own size as seen (focal length and depth errors cancel).
-            reference_shift_px=[shift.du, shift.dv] if shift.depth else [],
-            reference_size_px=math.sqrt(bar_length * bar_width) * focal / shift.depth
-            if shift.depth
-            else 0.0,
-            reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - bar_yaw),
+        X_PF = _add_camera_features(
+            builder, inputs, task, station, controller, injector, bar, shift
         )
-        part_feature.reference_px = centre
-        # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
-        features = builder.AddSystem(
-            CameraFeatureExtractor([mark, part_feature], rate_hz=scenario.camera.rate_hz)
-        )
-        features.set_name("camera_feature_extractor")
-        _connect(builder, controller, station.diagram, features, injector)
     else:
         _connect(builder, controller, station.diagram, None, injector)
         blind = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
         blind.set_name("no_camera")
         builder.Connect(blind.get_output_port(), controller.diagram.GetInputPort("camera_features"))
+    given_pick, given_place = _add_upper_system(builder, inputs, station, controller, X_PF)
+    logs = _add_logs(builder, controller)
+    diagram = builder.Build()
+    diagram.set_name("kitting_cell")
+    simulator = Simulator(diagram)
+    return Trial(
+        spec,
+        part,
+        inputs.truth,
+        station,
+        controller,
+        diagram,
+        simulator,
+        logs,
+        given_pick,
+        given_place,
+        injector,
+        inputs.faults,
+    )
 
-    # The upper system: the given poses, with their errors.
+
+def _see_mark_past_part(inputs: TrialInputs, bar) -> tuple[Task, MarkView]:
+    """The task with its mark view moved where the held part does not hide the mark
+    (``mark_view.py``), and the shift."""
+    camera = inputs.scenario.camera
+    _, length, width = bar
+    focal = camera_info(camera).focal_x()
+    size = (camera.width, camera.height)
+    shift = mark_view(inputs.task, inputs.part, focal, size, 0.5 * math.hypot(length, width))
+    return with_mark_view(inputs.task, shift), shift
+
+
+def _add_fault_injector(builder, inputs: TrialInputs, controller):
+    """The signal faults' injector between controller and station (None without signal
+    faults: the diagram is then exactly as without faults)."""
+    signal_faults = [f for f in inputs.faults if f.kind not in SCENE_FAULTS]
+    if not signal_faults:
+        return None
+    camera, spec = inputs.scenario.camera, inputs.spec
+    kinds = {f.kind for f in signal_faults}
+    size = (camera.width, camera.height)
+    injector = builder.AddSystem(
+        FaultInjector(
+            signal_faults,
+            inputs.task.phase_names,
+            controller.config.control_period,
+            camera_image_size=size if spec.camera and "camera_blackout" in kinds else None,
+            camera_features=spec.camera and "no_feature" in kinds,
+        )
+    )
+    injector.set_name("fault_injector")
+    return injector
+
+
+def _add_camera_features(builder, inputs, task, station, controller, injector, bar, shift):
+    """The palm camera's feature extractor (the guide mark and the part's taught feature),
+    wired; returns X_PF, the part's taught feature frame (``kitting/teach.py``)."""
+    part, camera = inputs.part, inputs.scenario.camera
+    bar_yaw, bar_length, bar_width = bar
+    # The part's taught feature, at the height of the task's view phase.
+    X_PF = grasp_pose_in_part(part)
+    part_feature = feature_spec(part)
+    view = _pick_view_height(task)
+    if view is not None:
+        taught = teach_feature(part, camera, height=view, view_yaw=_pick_view_yaw(task))
+        X_PF = taught.X_PF
+        part_feature.reference_yaw = taught.yaw
+    centre = list(optical_centre(camera))
+    focal = camera_info(camera).focal_x()
+    # The guide mark: a black bar turned by β from the mark frame's x (the fixture's model).
+    # Seen by a camera turned by ψ about the mark's vertical and looking down (R_M Rz(ψ) Rx(π)),
+    # the bar lies at image angle ψ − β: ψ = the grasp yaw where the task's mark phases view it
+    # turned (``mark_grasp_yaw``) plus the phase offset's yaw.
+    mark_lo, mark_hi = _mark_area_px(task, camera, bar_length * bar_width)
+    mark = FeatureSpec(
+        kind="dark_blob",
+        tolerance=MARK_LUMA_TOLERANCE,
+        min_area_px=mark_lo,
+        max_area_px=mark_hi,
+        reference_px=centre,
+        # Beside the held part's silhouette where it would hide the mark (mark_view.py), in
+        # the mark's own size as seen (focal length and depth errors cancel).
+        reference_shift_px=[shift.du, shift.dv] if shift.depth else [],
+        reference_size_px=math.sqrt(bar_length * bar_width) * focal / shift.depth
+        if shift.depth
+        else 0.0,
+        reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - bar_yaw),
+    )
+    part_feature.reference_px = centre
+    # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
+    features = builder.AddSystem(
+        CameraFeatureExtractor([mark, part_feature], rate_hz=camera.rate_hz)
+    )
+    features.set_name("camera_feature_extractor")
+    _connect(builder, controller, station.diagram, features, injector)
+    return X_PF
+
+
+def _add_upper_system(builder, inputs: TrialInputs, station, controller, X_PF):
+    """The upper system's given poses, with their errors, wired to the controller; returns the
+    given pick and place poses."""
+    spec, part, scenario = inputs.spec, inputs.part, inputs.scenario
     X_true_part = pose6(scenario.pick_surface_pose) @ pose6(scenario.parts[0].pose)
     given_pick = perturb(X_true_part, spec.pick_error)
     nominal_seat = true_seat_pose(scenario, part)
@@ -369,31 +450,20 @@ def build_trial(spec: TrialSpec, meshcat=None) -> Trial:
         src = builder.AddSystem(ConstantValueSource(Value(value)))
         src.set_name(f"upper_system_{name}")
         builder.Connect(src.get_output_port(), c.GetInputPort(name))
+    return given_pick, given_place
 
+
+def _add_logs(builder, controller) -> dict:
+    """A VectorLogSink per logged controller output (the plots')."""
     logs = {}
+    c = controller.diagram
     for name in LOGGED:
         port = c.GetOutputPort(name)
         sink = builder.AddSystem(VectorLogSink(port.size(), LOG_PERIOD))
         sink.set_name(f"log_{name}")
         builder.Connect(port, sink.get_input_port())
         logs[name] = sink
-    diagram = builder.Build()
-    diagram.set_name("kitting_cell")
-    simulator = Simulator(diagram)
-    return Trial(
-        spec,
-        part,
-        truth,
-        station,
-        controller,
-        diagram,
-        simulator,
-        logs,
-        given_pick,
-        given_place,
-        injector,
-        faults,
-    )
+    return logs
 
 
 def _connect(builder, controller, station, features, injector) -> None:
