@@ -168,7 +168,10 @@ def _cmd_run(args) -> int:
     if args.meshcat or args.html:
         from pydrake.geometry import Meshcat
 
+        from drake_kitting.kitting.replay import aim_at_work_cell
+
         meshcat = Meshcat()
+        aim_at_work_cell(meshcat, scenario)  # opens on the work cell, live and in the HTML
         if args.meshcat:
             print(f"meshcat: {meshcat.web_url()}")
     trial = build_trial(spec, meshcat=meshcat)

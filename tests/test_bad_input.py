@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 
 import pytest
 import yaml
@@ -319,22 +318,33 @@ def test_montecarlo_rejects_a_malformed_scheduler_address_without_connecting(
 
 
 def test_montecarlo_gives_up_on_an_unreachable_scheduler_quickly(capsys, monkeypatch):
-    """A well-formed address where no scheduler listens: code 2 within the connect timeout."""
+    """A well-formed address where no scheduler listens: code 2, the connection attempt bounded
+    by the connect timeout (how long giving up takes is a figure of ``drake-kitting bench``)."""
     import socket
 
+    import distributed.comm
+
+    real_connect = distributed.comm.connect
+    timeouts = []
+
+    async def connect(address, timeout=None, **kwargs):
+        timeouts.append(timeout)
+        return await real_connect(address, timeout=timeout, **kwargs)
+
+    monkeypatch.setattr(distributed.comm, "connect", connect)
     monkeypatch.setattr(montecarlo, "run_trial", _tripwire)
     monkeypatch.setattr(montecarlo, "CONNECT_TIMEOUT_S", 1.0)
     with socket.socket() as s:  # a free loopback port, closed again: nothing listens there
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    t0 = time.perf_counter()
     _expect_2(
         capsys,
         ["montecarlo", "--trials", "1", "--scheduler", f"127.0.0.1:{port}"],
         "--scheduler",
         "no Dask scheduler answered",
+        "within 1 s",
     )
-    assert time.perf_counter() - t0 < 10.0
+    assert timeouts == [1.0]
 
 
 def test_montecarlo_rejects_a_peer_that_is_not_a_dask_scheduler(capsys, monkeypatch):

@@ -1,6 +1,8 @@
-"""The controller subsystem: the five Figure-2 blocks by name, wired; a few ticks; the benchmark."""
+"""The controller subsystem: the five Figure-2 blocks by name, wired; a few ticks; what the tick
+benchmark times (its figures are ``drake-kitting bench``'s; here, that it times the real thing)."""
 
 import numpy as np
+import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.systems.analysis import Simulator
@@ -104,19 +106,62 @@ def test_two_phases_at_rest_finish_one_after_the_other():
     assert abs(log[1]["t_start"] - 0.01) < 0.0015 and abs(log[1]["t_end"] - 0.03) < 0.0015
 
 
-def test_tick_benchmark_runs_and_reports_its_figures():
+def _spy_on_builds(monkeypatch) -> list:
+    """What the tick benchmark builds: ``(phase index, (controller, diagram, simulator,
+    context))`` per call of ``bench_tick._build``, inspected after the timing."""
+    built = []
+    real = bench_tick._build
+
+    def spy(k):
+        result = real(k)
+        built.append((k, result))
+        return result
+
+    monkeypatch.setattr(bench_tick, "_build", spy)
+    return built
+
+
+def _check_ticked(built, k, ticks):
+    """The timed diagram is the real controller (the five blocks), it made ``ticks`` control
+    periods, and it is still in benchmark phase ``k`` (entered at 0, not ended)."""
+    (k_built, (controller, _, _, context)) = built[-1]
+    assert k_built == k
+    assert set(BLOCKS) <= {s.get_name() for s in controller.diagram.GetSystems()}
+    assert context.get_time() == pytest.approx(ticks * controller.config.control_period)
+    name = bench_tick.benchmark_phases()[k][0]
+    assert controller.phase_log(context) == [{"name": name, "t_start": 0.0, "t_end": None}]
+    assert controller.output("status", context)[0] == RUNNING
+
+
+def test_tick_benchmark_times_one_sample_per_tick_of_the_controller_in_its_phase(monkeypatch):
+    built = _spy_on_builds(monkeypatch)
     samples = bench_tick.time_ticks(0, repeats=30, warmup=5)
-    assert len(samples) == 30 and all(s > 0 for s in samples)
+    assert len(samples) == 30
+    _check_ticked(built, 0, 5 + 30)  # one AdvanceTo per control period
 
 
-def test_tick_benchmark_in_run_times_each_tick_of_long_advances():
-    samples = bench_tick.time_ticks_in_run(0, repeats=60, warmup=5, advance=0.01)
-    assert len(samples) == 60 and all(s > 0 for s in samples)
+def test_tick_benchmark_in_run_times_each_tick_of_long_advances(monkeypatch):
+    built = _spy_on_builds(monkeypatch)
+    samples = bench_tick.time_ticks_in_run(2, repeats=60, warmup=5, advance=0.01)
+    assert len(samples) == 60
+    _check_ticked(built, 2, 5 + 60 + 1)  # a sample spans two stamps: one tick more
 
 
-def test_framework_overhead_prices_python_events_and_input_evals():
-    """pydrake's own per-call costs, the floor under the tick: a Python event and an input Eval
-    each cost a measurable time (a Python call through pybind11 takes well over 0.1 µs)."""
+def test_framework_overhead_divides_by_the_events_and_evals_it_makes(monkeypatch):
+    """pydrake's per-call costs (``drake-kitting bench`` reports them) are a time over a count
+    of calls: ``ticks`` × ``blocks`` periodic events in each of its two diagrams, the second's
+    each making ``evals`` input Evals. Here those counts are the calls really made."""
+    calls = []
+    real = bench_tick._Probe._update
+
+    def update(self, context, discrete_state):
+        calls.append((self._evals, round(context.get_time() / 0.001)))
+        return real(self, context, discrete_state)
+
+    monkeypatch.setattr(bench_tick._Probe, "_update", update)
     r = bench_tick.framework_overhead(ticks=300, blocks=4, evals=5)
-    assert 0.1 < r["framework_us_per_python_event"] < 1000.0
-    assert 0.1 < r["framework_us_per_input_eval"] < 1000.0
+    assert set(r) == {"framework_us_per_python_event", "framework_us_per_input_eval"}
+    for evals in (0, 5):
+        ticks = sorted(t for e, t in calls if e == evals)
+        assert ticks == sorted(list(range(300)) * 4)  # each block once per 1 ms tick, 0..299
+    assert len(calls) == 2 * 300 * 4

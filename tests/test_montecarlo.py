@@ -205,3 +205,16 @@ def test_resume_rejects_a_missing_or_foreign_or_corrupt_file(capsys, monkeypatch
         err = capsys.readouterr().err.strip().splitlines()
         assert code == 2 and len(err) == 1, err
         assert "--resume" in err[0] and words in err[0], err[0]
+
+
+@pytest.mark.slow
+def test_a_seed_not_used_for_tuning_kits_every_draw():
+    """Held-out draws: seed 1000 of the 10 cm case, in a 2-worker pool. The tasks and parts were
+    tuned on draws of seeds 0 and 1; seeds >= 1000 are kept for held-out draws (as
+    ``bench/fidelity.py``'s). A success rate, not copied values: all 3 draws kit (3/3 when this
+    test was written, errors 0.20-0.34 mm), within the specification (1 mm, 4 s)."""
+    records = run_montecarlo(["resin_case_10cm"], trials=3, seed=1000, workers=2)
+    assert [r.trial for r in records] == [0, 1, 2]
+    failed = [(r.trial, r.failure_reason) for r in records if not r.success]
+    assert failed == [], failed
+    assert all(r.place_error_mm <= 1.0 and r.cycle_time_s <= 4.0 for r in records)

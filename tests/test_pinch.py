@@ -104,6 +104,7 @@ def test_three_finger_pinch_lifts_the_pcb_and_holds_it_at_5_m_s2(record_property
     z0 = rig.part_pose().translation()[2]
     rig.advance(t_move)
     lifted = rig.part_pose().translation()[2] - z0
+    # 50 mm of the lift (80 mm here): the PCB went up with the hand, not just tipped.
     assert lifted > 0.05, f"the pinch lifted the PCB only {1000 * lifted:.1f} mm"
 
     t_end = times[-1]
@@ -124,6 +125,8 @@ def test_three_finger_pinch_lifts_the_pcb_and_holds_it_at_5_m_s2(record_property
         f"pinch: lifted {1000 * lifted:.1f} mm, peak acceleration {accel.max():.2f} m/s², "
         f"slip {1000 * slip:.3f} mm"
     )
+    # 0.9: a 15 ms average of a second difference, off the 5 m/s² peak either way (5.3 here);
+    # 1 mm of slip is the place tolerance (POSITION_TOLERANCE_MM; 0.04 mm here).
     assert accel.max() > 0.9 * ACCEL, f"peak lateral acceleration only {accel.max():.2f} m/s²"
     assert slip < 0.001, f"the PCB slipped {1000 * slip:.2f} mm in the hand at 5 m/s²"
     assert rig.part_pose().translation()[2] - z0 > 0.05, "the PCB was dropped"

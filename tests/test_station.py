@@ -97,20 +97,23 @@ def test_large_cup_lifts_holds_1g_and_releases_the_case():
     # Through the lateral move the case stays on the cup.
     during = [rec for rec in log if 1.35 <= rec[0] <= t_off]
     slip = max(np.linalg.norm((r[1] - r[2]) - offset_held) for r in during)
+    # 5 mm: the pads' give under 1 g moves it 1.5 mm here; more is the case sliding on the lip.
     assert slip < 0.005, f"case moved {1000 * slip:.1f} mm on the cup under 1 g"
-    assert rig.port("suction_pressure")[F3_LARGE] > 50.0
+    assert rig.port("suction_pressure")[F3_LARGE] > 50.0  # sealed: the supply's 60 kPa here
     # The case really was accelerated at about 1 g (second difference of its position).
     t = np.array([r[0] for r in during])
     y = np.array([r[1][1] for r in during])
     dt = np.diff(t).mean()
     accel = np.abs(np.convolve(y, [1, -2, 1], "valid")) / dt**2
     accel = np.convolve(accel, np.ones(15) / 15, "valid")  # 15 ms moving average
+    # 0.9 g: the 15 ms average rounds the 1 g peak down (to 9.4 m/s² here).
     assert accel.max() > 0.9 * 9.81, f"peak lateral acceleration only {accel.max():.1f} m/s²"
     # After the valve closes the cup lets go within 100 ms.
     rig.advance(t_off + 0.2)
     after = [r for r in log if r[0] > t_off]
     released = [r[0] for r in after if np.linalg.norm((r[1] - r[2]) - offset_held) > 0.002]
     assert released, "the case never left the cup"
+    # 100 ms: the tasks' release phase (min_duration 0.1 s); 68 ms here.
     assert released[0] - t_off < 0.100, f"let go after {1000 * (released[0] - t_off):.0f} ms"
 
 
@@ -130,6 +133,8 @@ def test_cup_beyond_its_capture_band_exerts_no_force_and_within_it_does():
             rig.port("suction_pressure")[F3_LARGE],
         )
     far, near = results[band + 0.002], results[band - 0.0015]
+    # Far: the case only settles on the belt (-3 µm), no vacuum (0 kPa); near: the pull lifts
+    # it to the cup (2.2 mm) and seals (60 kPa). The bounds sit well between the two.
     assert abs(far[0]) < 1e-5 and far[1] < 0.05, f"force beyond the capture band: {far}"
     assert near[0] > 0.001 and near[1] > 5.0, f"no pull within the capture band: {near}"
 
@@ -156,7 +161,8 @@ def test_small_cup_holds_off_centre_part_and_settles(record_property):
     final = tilt[-1]
     record_property("settled_tilt_deg", float(final))
     print(f"1 cm part settles at {final:.2f} deg tilt on the small cup")
-    assert max(tilt[-300:]) - min(tilt[-300:]) < 0.2, "the part is still swinging"
+    assert max(tilt[-300:]) - min(tilt[-300:]) < 0.2, "the part is still swinging"  # 0.01° here
+    # 5.6° here; past the pads' ±20° tilt range (TILT_LIMITS) only a part peeling off the lip.
     assert final < 30.0
 
 
@@ -227,6 +233,8 @@ def test_pad_tilt_on_a_1p5_degree_slope(axis):
     print(axis, "tilt readings (deg)", np.degrees(r[1:]), "expected", np.degrees(expected))
     big = int(np.argmax(np.abs(expected)))
     assert np.sign(r[1 + big]) == np.sign(expected[big])
+    # 20 %: the pads read 12-16 % short of the 1.5° slope here (1.25° roll, 1.32° pitch), and
+    # 6 % of it on the other axis.
     assert abs(r[1 + big] - expected[big]) < 0.2 * abs(expected[big])
     assert abs(r[2 - big]) < 0.2 * abs(expected[big])
 
@@ -264,6 +272,8 @@ def test_palm_camera_centroid_moves_as_intrinsics_predict():
     info = camera_info(s.camera)
     predicted = info.focal_y() * 0.005 / depth
     moved = np.linalg.norm(centroids[1] - centroids[0])
+    # 10 %: a wrong focal length or depth (the Monte Carlo's camera errors reach 30 %) fails;
+    # the render moves 6.50 px for 6.52 predicted here.
     assert abs(moved - predicted) < 0.1 * predicted, (moved, predicted)
 
 

@@ -16,6 +16,7 @@ CAMERA = CameraConfig()
 def test_optical_centre_is_measured_half_a_pixel_off_camera_info():
     """A disc on the optical axis: Drake's VTK draws it at (W/2 - 1, H/2 - 1), not (W-1)/2."""
     u, v = optical_centre(CAMERA)
+    # Exact here; 0.05 px is a tenth of the half pixel this tells apart.
     assert (u, v) == pytest.approx((CAMERA.width / 2 - 1, CAMERA.height / 2 - 1), abs=0.05)
     odd = dataclasses.replace(CAMERA, width=321, height=241)
     assert optical_centre(odd) == pytest.approx((159.5, 119.5), abs=0.05)
@@ -40,7 +41,7 @@ def test_off_centre_grasp_point_taught_at_the_silhouette():
     assert taught.yaw_defined  # a 4:1 bar has an axis
     # Its grasp yaw is -90 deg: the bar lies along the grasp frame's (the image's) y axis.
     assert part.grasp_yaw_deg == pytest.approx(-90.0)
-    assert abs(taught.yaw) == pytest.approx(math.pi / 2, abs=0.01)
+    assert abs(taught.yaw) == pytest.approx(math.pi / 2, abs=0.01)  # exact here; 0.6° < 1° scored
 
 
 def test_feature_not_seen_is_bad_part_input():

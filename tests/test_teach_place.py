@@ -14,6 +14,8 @@ def test_taught_place_residual_is_current_and_touching_up_removes_it():
     part = load_part("resin_part_1cm")
     (x, y), yaw = teach_place("resin_part_1cm")
     stored_x, stored_y = part.place_residual
+    # 0.05 mm and 0.05°: a ninth and a third of the residual (0.43 mm, 0.16°); since the file's
+    # teach, the cycle has moved it by 1.4 µm and 0.008°.
     assert math.hypot(x - stored_x, y - stored_y) < 5e-5  # 0.05 mm
     assert abs(yaw - part.place_residual_yaw_deg) < 0.05
     untouched_mm = 1000.0 * math.hypot(x, y)

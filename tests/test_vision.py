@@ -1,7 +1,6 @@
 """Palm camera feature extraction (Δcam of eq. 5): synthetic images and a real Drake render."""
 
 import math
-import time
 
 import cv2
 import numpy as np
@@ -214,19 +213,17 @@ def test_wrap_half_pi():
     assert wrap_half_pi(-math.pi / 2) == pytest.approx(math.pi / 2)
 
 
-def test_extraction_within_1ms_at_320x240():
+def test_disc_in_sensor_noise():
+    """The disc is found under Gaussian sensor noise (σ = 3 grey levels). Extraction's speed
+    (≤ 1 ms at 320×240) is a figure of ``drake-kitting bench`` (``bench/vision.py``)."""
     img = disc_on_patch((171.3, 103.7), 14.0)
     img[..., :3] = np.clip(
         img[..., :3].astype(np.int16) + np.random.default_rng(0).normal(0, 3, (H, W, 1)), 0, 255
     ).astype(np.uint8)
-    for _ in range(20):
-        extract_features(img, DARK)
-    times = []
-    for _ in range(200):
-        t0 = time.perf_counter()
-        extract_features(img, DARK)
-        times.append(time.perf_counter() - t0)
-    assert np.median(times) < 1e-3
+    f = extract_features(img, DARK)
+    assert f.valid
+    # 0.5 px, as for the clean disc: σ = 3 against a 255-level edge moves it far less (0.05 px).
+    assert f.centroid_px == pytest.approx((171.3, 103.7), abs=0.5)
 
 
 # ---------------------------------------------------------------- spec loading and validation
@@ -386,6 +383,7 @@ def test_drake_render_moves_by_predicted_pixels(rendered_scene):
     assert predicted == pytest.approx(pixels_per_meter(info, DEPTH)[1] * 0.005)
     # +5 mm in world y is -5 mm in camera y (the camera looks down): v decreases.
     dv = at5[2] - at0[2]
+    # 10 %: a wrong focal length or depth fails; the render moves 7.818 px for 7.819 here.
     assert dv == pytest.approx(-predicted, rel=0.10)
     assert abs(at5[1] - at0[1]) < 0.1 * predicted
 

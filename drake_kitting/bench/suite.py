@@ -79,6 +79,25 @@ def _mc_rate(workers: int, trials: int) -> float:
     return 60.0 * trials / (time.perf_counter() - t0)
 
 
+def _scheduler_give_up_s() -> float:
+    """Seconds ``montecarlo --scheduler`` takes to give up on a loopback port where nothing
+    listens (README: within the 10 s connect timeout, then exit 2)."""
+    import socket
+
+    from drake_kitting.errors import InputError
+    from drake_kitting.kitting.montecarlo import connect_scheduler
+
+    with socket.socket() as s:  # a free port, closed again
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    t0 = time.perf_counter()
+    try:
+        connect_scheduler(f"127.0.0.1:{port}")
+    except InputError:
+        return time.perf_counter() - t0
+    raise RuntimeError(f"a Dask scheduler answered on 127.0.0.1:{port}")
+
+
 def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
     from drake_kitting.bench.plant import bench_plant_floor
     from drake_kitting.bench.tick import bench_controller_tick, framework_overhead
@@ -97,14 +116,20 @@ def run_bench(quick: bool = False, json_path: str | None = None) -> dict:
         "resin_case_10cm", False, n
     )
     # The physics floor: the same case cycle's plant replayed alone (bench/plant.py).
-    floor = bench_plant_floor("resin_case_10cm")
+    floor = bench_plant_floor("resin_case_10cm", variants={"2 ms": {"time_step": 0.002}})
     out["rtf_plant_only"] = floor["rtf_plant_only"]
     out["plant_share_of_run"] = floor["plant_share_of_run"]
     out["plant_only_step_ms_median"] = floor["plant_step_ms_median"]
+    # Timed checks that were unit tests (issue 15): the recorded run's RTF beside its replay's,
+    # and the 2 ms plant against the 1 ms one, on the same inputs.
+    out["rtf_run_replayed"] = floor["rtf_run"]
+    out["rtf_plant_only_2ms"] = floor["variants"]["2 ms"]["rtf_plant_only"]
+    out["plant_only_2ms_speedup"] = out["rtf_plant_only_2ms"] / out["rtf_plant_only"]
     trials = 2 if quick else 4
     out["mc_trials_per_min_1"] = _mc_rate(1, trials)
     out["mc_trials_per_min_2"] = _mc_rate(2, 2 * trials)
     out["mc_speedup_2_workers"] = out["mc_trials_per_min_2"] / out["mc_trials_per_min_1"]
+    out["scheduler_give_up_s"] = _scheduler_give_up_s()
     out["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     if json_path:
         with open(json_path, "w") as f:
@@ -133,9 +158,17 @@ def print_bench(r: dict) -> None:
         ("  the same over CPU time (1 cm, camera)", r["cpu_rtf_full_cycle"], "", ""),
         ("  the same over CPU time (10 cm, no camera)", r["cpu_rtf_full_cycle_no_camera"], "", ""),
         ("  its plant alone, replayed: RTF", r["rtf_plant_only"], "", "bound on the above"),
-        ("  its plant's share of the run's wall time", r["plant_share_of_run"], "", ""),
+        ("  its plant's share of the run's wall time", r["plant_share_of_run"], "", "< 1"),
+        ("  the recorded run itself: RTF", r["rtf_run_replayed"], "", "< its replay's"),
+        ("  2 ms plant's speed-up, replayed", r["plant_only_2ms_speedup"], "×", "≥ 1.3"),
         ("Monte Carlo, 1 worker", r["mc_trials_per_min_1"], "trials/min", ""),
         ("Monte Carlo, 2 workers", r["mc_trials_per_min_2"], "trials/min", "≥ 1.7 × 1 worker"),
+        (
+            "Monte Carlo, unreachable --scheduler: exit",
+            r["scheduler_give_up_s"],
+            "s",
+            "≤ 11 (10 s connect timeout, README)",
+        ),
         ("peak memory", r["peak_rss_mb"], "MB", "≤ 1500"),
     ]
     for name, value, unit, target in rows:
