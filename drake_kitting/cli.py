@@ -460,8 +460,60 @@ def _cmd_bench(args) -> int:
     from drake_kitting.bench.suite import print_bench, run_bench
 
     _out_path(args.json, "--json")
+    if args.fidelity:
+        return _cmd_bench_fidelity(args)
     print_bench(run_bench(quick=args.quick, json_path=args.json))
     return 0
+
+
+def _cmd_bench_fidelity(args) -> int:
+    """``bench --fidelity``: the same Monte Carlo draws on the reference and the fast physics."""
+    from tqdm import tqdm
+
+    from drake_kitting.bench.fidelity import (
+        DEFAULT_PARTS,
+        ReuseMismatch,
+        parse_physics,
+        print_fidelity,
+        run_fidelity,
+    )
+
+    _at_least(args.trials, 1, "--trials")
+    _seed(args.seed)
+    if args.workers is not None:
+        _at_least(args.workers, 1, "--workers")
+    parts = list(args.parts or DEFAULT_PARTS)
+    for p in parts:
+        _part_arg(p, "--parts")
+    reference = _scenario_arg(args.reference, "--reference") if args.reference else None
+    fast = _scenario_arg(args.fast, "--fast") if args.fast else None
+    physics = parse_physics(args.set)
+    reuse = None
+    if args.reuse_reference is not None:
+        try:
+            reuse = json.loads(Path(args.reuse_reference).read_text())
+        except (OSError, ValueError) as e:
+            raise InputError(CMDLINE, "--reuse-reference", str(e)) from None
+    with tqdm(
+        total=2 * len(parts) * args.trials, desc="fidelity", unit="trial", disable=args.no_progress
+    ) as bar:
+        try:
+            report = run_fidelity(
+                parts,
+                args.trials,
+                seed=args.seed,
+                workers=args.workers or 2,
+                reference=reference,
+                fast=fast,
+                fast_physics=physics,
+                progress=bar,
+                json_path=args.json,
+                reuse_reference=reuse,
+            )
+        except ReuseMismatch as e:
+            raise InputError(CMDLINE, "--reuse-reference", str(e)) from None
+    print_fidelity(report, draws=not args.summary)
+    return 0 if report["passed"] else 1
 
 
 def _cmd_station(args) -> int:
@@ -643,6 +695,46 @@ def build_parser() -> argparse.ArgumentParser:
     bb = sub.add_parser("bench", help="the speed figures: tick, vision, render, RTF, Monte Carlo")
     bb.add_argument("--quick", action="store_true", help="fewer repeats")
     bb.add_argument("--json", default=None)
+    f = bb.add_argument_group(
+        "fidelity check (--fidelity): the same Monte Carlo draws on the reference and the fast "
+        "physics, compared draw by draw (exit 1 unless it passes)"
+    )
+    f.add_argument("--fidelity", action="store_true", help="run the fidelity check instead")
+    f.add_argument("--trials", type=int, default=20, help="draws per part (default 20)")
+    f.add_argument(
+        "--parts",
+        nargs="+",
+        default=None,
+        help="parts (default: the Experiment-2 and Experiment-1 parts)",
+    )
+    f.add_argument("--seed", type=int, default=1000, help="Monte Carlo seed (default 1000)")
+    f.add_argument("--workers", type=int, default=None, help="worker processes (default 2)")
+    f.add_argument(
+        "--reference",
+        default=None,
+        help="scenario of the reference physics (default: scenarios/reference.yaml)",
+    )
+    f.add_argument(
+        "--fast",
+        default=None,
+        help="scenario of the fast physics (default: scenarios/default.yaml)",
+    )
+    f.add_argument(
+        "--set",
+        action="append",
+        default=None,
+        metavar="FIELD=VALUE",
+        help="a physics field of the fast scenario, e.g. time_step=0.002 (repeatable)",
+    )
+    f.add_argument(
+        "--reuse-reference",
+        default=None,
+        metavar="FILE",
+        help="take the reference side from an earlier --fidelity --json FILE of the same parts, "
+        "trials, seed and reference physics (to price several fast physics against one run)",
+    )
+    f.add_argument("--summary", action="store_true", help="per part only, not every draw")
+    f.add_argument("--no-progress", action="store_true")
     bb.set_defaults(func=_cmd_bench)
 
     s = sub.add_parser("station", help="simulate the station's scripted pick and write a picture")

@@ -9,7 +9,7 @@ import pytest
 from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
-from drake_kitting.bench.rig import DOWN, build_rig
+from drake_kitting.bench.rig import DOWN, SUCTION_FINGERS, build_rig
 from drake_kitting.config.part import load_part
 from drake_kitting.config.scenario import (
     PartPlacement,
@@ -348,3 +348,80 @@ def test_bad_scenario_file_is_rejected_before_simulation(tmp_path):
     p.write_text("time_step: 0.001\narm:\n  velocity_limit: [1, 2]\n")
     with pytest.raises(InputError, match=r"scenario.yaml: arm.velocity_limit: expected shape 6"):
         load_scenario(p)
+
+
+def test_idle_joints_lock_while_clear_and_unlock_before_the_cup_touches():
+    """Issue 14, lock what is idle (``station/idle_lock.py``): with the hand at rest 40 mm over
+    the case every pad joint and finger joint is locked; as finger 3's large cup comes down,
+    its pads and finger 3 are unlocked before the lip touches, the pads then give as before,
+    and fingers 1-2 and their cups stay locked throughout. A finger command unlocks a finger
+    on the step the driver starts moving it."""
+    s = _scenario("resin_case_10cm", lock_idle_joints=True)
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
+    frame = "finger_3_cup_large_lip"
+    times = [0.0, 0.3, 0.8, 1.1]
+    above, pressed = grasp + [0, 0, 0.04], grasp - [0, 0, 0.003]
+    positions = [above, above, pressed, pressed]
+    rig = build_rig(s, frame, times, positions)
+    station, plant = rig.station, rig.station.plant
+    hand = plant.GetModelInstanceByName("hand")
+    joints = [plant.GetJointByName(n, hand) for n in hg.pad_joint_names()]
+    fingers = [plant.GetJointByName(n, hand) for n in hg.finger_joint_names()]
+    log = []
+
+    def record(context):
+        pc = plant.GetMyContextFromRoot(context)
+        gap = rig.frame_pose(frame).translation()[2] - grasp[2]
+        log.append(
+            (
+                context.get_time(),
+                gap,
+                [j.is_locked(pc) for j in joints],
+                [j.is_locked(pc) for j in fingers],
+            )
+        )
+
+    station.attach(rig.simulator, lambda c: (record(c), None)[1])
+    rig.advance(1.1)
+    at_rest = [r for r in log if 0.2 <= r[0] <= 0.3]
+    assert at_rest and all(all(r[2]) and all(r[3]) for r in at_rest), "idle hand not locked"
+    f3 = slice(3 * F3_LARGE, 3 * F3_LARGE + 3)
+    unlocked = [r for r in log if r[0] > 0.3 and not any(r[2][f3])]
+    assert unlocked, "finger 3's large cup was never unlocked"
+    first = unlocked[0]
+    assert first[1] > 0.001, f"unlocked only {1000 * first[1]:.2f} mm above the case"
+    assert not any(first[3][4:6]), "finger 3 still locked when its cup came near"
+    touching = [r for r in log if r[1] < 0.0]
+    assert touching and not any(any(r[2][f3]) for r in touching)
+    assert rig.port("pad_readings")[3 * F3_LARGE] > 0.002  # pressed 3 mm: the pad gives
+    # Fingers 1 and 2 and their cups touch nothing: locked all along after the first step.
+    others = slice(0, 3 * 2 * hg.CUPS_PER_FINGER)
+    assert all(all(r[2][others]) and all(r[3][0:4]) for r in log if r[0] >= 0.01)
+
+
+def test_a_finger_command_unlocks_the_finger_on_the_step_it_moves():
+    s = _scenario("resin_case_10cm", lock_idle_joints=True)
+    grasp, _ = _grasp_world(s, "resin_case_10cm")
+    frame = "finger_3_cup_large_lip"
+    up = grasp + [0, 0, 0.06]
+    moved = SUCTION_FINGERS.copy()
+    moved[0] += 0.2  # finger 1 spreads at t = 0.3 s
+    rig = build_rig(s, frame, [0.0, 1.0], [up, up], fingers=((0.0, SUCTION_FINGERS), (0.3, moved)))
+    plant = rig.station.plant
+    hand = plant.GetModelInstanceByName("hand")
+    spread = plant.GetJointByName("finger_1_spread", hand)
+    log = []
+
+    def record(context):
+        pc = plant.GetMyContextFromRoot(context)
+        log.append((context.get_time(), spread.is_locked(pc), spread.get_angle(pc)))
+
+    rig.station.attach(rig.simulator, lambda c: (record(c), None)[1])
+    rig.advance(0.6)
+    q0 = [r[2] for r in log if r[0] <= 0.3][-1]
+    assert [r[1] for r in log if 0.2 <= r[0] < 0.3] and all(r[1] for r in log if 0.2 <= r[0] < 0.3)
+    # The step after the command, the finger is free and on its way.
+    moving = [r for r in log if r[0] > 0.3 and abs(r[2] - q0) > 1e-4]
+    assert moving and not any(r[1] for r in log if 0.3 < r[0] <= moving[0][0])
+    assert moving[0][0] - 0.3 < 0.005
+    assert abs(log[-1][2] - moved[0]) < 0.01  # it got there

@@ -10,9 +10,15 @@ and scenario), fixes those inputs step by step and times only ``Simulator.Advanc
 
 The replay reproduces the run's state (it checks the part's final pose, :data:`REPLAY_TOLERANCE`),
 so ``rtf_plant_only`` is the real-time factor the cycle could reach if every other system cost
-nothing. Run ``python -m drake_kitting.bench.plant [--part P] [--camera] [--variants]``
-(JSON on stdout); ``--variants`` also prices other physics (a 2 ms step, the ``similar`` and
-``lagged`` approximations) on the same recorded inputs.
+nothing. Run ``python -m drake_kitting.bench.plant [--part P] [--camera] [--variants]
+[--approximations] [--runs N]`` (JSON on stdout).
+
+``--variants`` prices each of issue 14's levers on its own (:data:`LEVERS`: the reference
+physics of ``scenarios/reference.yaml`` with one physics field changed) on the same recorded
+inputs; ``--approximations`` adds the ``similar`` and ``lagged`` approximations (which DESIGN.md
+§4 records letting the pads tunnel). ``--runs N`` also times N whole kitting cycles (the same
+trial as the recording) on every variant, interleaved so that the machine's load falls alike on
+each, and reports their median real-time factor beside the replay's.
 """
 
 from __future__ import annotations
@@ -28,7 +34,10 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder, EventStatus
 
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import add_plant
+from drake_kitting.station.idle_lock import IdleLock, IdleLockApplier
+from drake_kitting.station.indexing import instance_actuator_indices
 
 #: Largest difference [m] between the part's final position in the run and in its replay.
 REPLAY_TOLERANCE = 1e-6
@@ -44,17 +53,24 @@ def _copy_forces(forces) -> list:
     return out
 
 
-def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit: float = 10.0):
+def record_cycle(
+    part: str = "resin_case_10cm",
+    camera: bool = False,
+    time_limit: float = 10.0,
+    scenario=None,
+):
     """Run one kitting cycle of ``part``; returns ``(record, trial, initial, steps)``: the trial
     record, the trial, the plant's initial ``(time, discrete state)`` and, per Simulator step,
-    ``(time, arm desired state, hand desired state, spatial forces)``.
+    ``(time, arm desired state, hand desired state, spatial forces, joint locks)``, the locks the
+    idle-joint lock applied for the next step (``station/idle_lock.py``; None without it).
 
     Without the camera the part's camera-free task is run (as ``drake-kitting bench`` does);
-    ``time_limit`` cuts the cycle short (tests)."""
+    ``time_limit`` cuts the cycle short (tests); ``scenario``: the world (default
+    ``scenarios/default.yaml``)."""
     from drake_kitting.bench.common import bench_trial_spec
     from drake_kitting.kitting.trial import build_trial, run_trial
 
-    spec = bench_trial_spec(part, camera, time_limit)
+    spec = dataclasses.replace(bench_trial_spec(part, camera, time_limit), scenario=scenario)
     trial = build_trial(spec)
     plant = trial.station.plant
     arm, hand = plant.GetModelInstanceByName("ur5e"), plant.GetModelInstanceByName("hand")
@@ -72,16 +88,20 @@ def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit
             raise RuntimeError(f"plant input {port.get_name()} is connected but not recorded")
     steps: list = []
     initial: list = []
+    applier = trial.station.idle_lock_applier
+    joints = applier.joints if applier is not None else None
 
     def monitor(root_context):
         c = plant.GetMyContextFromRoot(root_context)
         if not initial:
             initial.append((c.get_time(), c.get_discrete_state_vector().CopyToVector()))
         arm_x, hand_x, forces = (p.Eval(c) for p in ports)
-        steps.append((c.get_time(), arm_x.copy(), hand_x.copy(), _copy_forces(forces)))
+        locks = tuple(j.is_locked(c) for j in joints) if joints is not None else None
+        steps.append((c.get_time(), arm_x.copy(), hand_x.copy(), _copy_forces(forces), locks))
         return EventStatus.DidNothing()
 
-    trial.simulator.set_monitor(monitor)
+    # The station's own between-step work (the idle-joint locks) first, then the recording.
+    trial.station.attach(trial.simulator, monitor)
     record, trial = run_trial(spec, trial=trial)
     trial.simulator.clear_monitor()
     return record, trial, initial[0], steps
@@ -89,9 +109,29 @@ def record_cycle(part: str = "resin_case_10cm", camera: bool = False, time_limit
 
 def replay(scenario, initial, steps) -> dict:
     """Replay ``steps`` (:func:`record_cycle`) on the plant and SceneGraph alone; returns the
-    wall time of every ``AdvanceTo`` [s] and the plant's final context."""
+    wall time of every ``AdvanceTo`` [s] and the plant's final context.
+
+    The joint locks are those recorded (the run's); if the run had none and ``scenario`` locks
+    idle joints, an ``idle_lock`` decides them in the replay from the recorded hand set-points
+    (its finger command taken as the driver's set-point) and the replay's own geometry."""
     builder = DiagramBuilder()
-    plant, _, arm, hand, _, _ = add_plant(builder, scenario)
+    plant, scene_graph, arm, hand, _, _ = add_plant(builder, scenario)
+    recorded_locks = steps[0][4] is not None
+    idle = None
+    if scenario.lock_idle_joints and not recorded_locks:
+        finger_joints = [plant.GetJointByName(n, hand) for n in hg.finger_joint_names()]
+        idle = builder.AddSystem(
+            IdleLock(
+                plant,
+                scenario.time_step,
+                (
+                    [j.position_lower_limits()[0] for j in finger_joints],
+                    [j.position_upper_limits()[0] for j in finger_joints],
+                ),
+            )
+        )
+        builder.Connect(scene_graph.get_query_output_port(), idle.GetInputPort("query_object"))
+        builder.Connect(plant.get_state_output_port(hand), idle.GetInputPort("hand_state"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -102,19 +142,82 @@ def replay(scenario, initial, steps) -> dict:
     arm_in = plant.get_desired_state_input_port(arm)
     hand_in = plant.get_desired_state_input_port(hand)
     force_in = plant.get_applied_spatial_force_input_port()
+    joints = None
+    if recorded_locks:
+        hand_instance = plant.GetModelInstanceByName("hand")
+        names = hg.pad_joint_names() + hg.finger_joint_names()
+        joints = [plant.GetJointByName(n, hand_instance) for n in names]
+    applier = None
+    if idle is not None:
+        applier = IdleLockApplier(plant, idle)
+        ic = idle.GetMyMutableContextFromRoot(context)
+        slots = instance_actuator_indices(plant, hand, hg.finger_joint_names())
+        idle_desired = idle.GetInputPort("hand_desired_state")
+        idle_command = idle.GetInputPort("finger_position_command")
+        simulator.set_monitor(lambda c: (applier(c), EventStatus.DidNothing())[1])
     simulator.Initialize()
     clock = time.perf_counter
     wall = []
-    for (t, arm_x, hand_x, forces), (t_next, *_) in zip(steps[:-1], steps[1:], strict=True):
+    for (t, arm_x, hand_x, forces, locks), (t_next, *_) in zip(steps[:-1], steps[1:], strict=True):
         if t_next <= t:
             continue
         arm_in.FixValue(pc, arm_x)
         hand_in.FixValue(pc, hand_x)
         force_in.FixValue(pc, forces)
+        if joints is not None:
+            for joint, lock in zip(joints, locks, strict=True):
+                if lock != joint.is_locked(pc):
+                    (joint.Lock if lock else joint.Unlock)(pc)
+        if idle is not None:
+            idle_desired.FixValue(ic, hand_x)
+            idle_command.FixValue(ic, hand_x[slots])
         a = clock()
         simulator.AdvanceTo(t_next)
         wall.append(clock() - a)
     return {"wall": wall, "plant": plant, "plant_context": pc}
+
+
+#: Issue 14's levers, each alone: physics fields set on the reference physics
+#: (``scenarios/reference.yaml``). The first is the reference itself.
+LEVERS = {
+    "reference": {},
+    "live output ports": {"sampled_output_ports": False},
+    "time_step 2 ms": {"time_step": 0.002},
+    "time_step 2 ms, live output ports": {"time_step": 0.002, "sampled_output_ports": False},
+    "lock idle joints": {"lock_idle_joints": True},
+}
+#: The other SAP-family approximations (``--approximations``).
+APPROXIMATIONS = {
+    "similar": {"discrete_contact_approximation": "similar"},
+    "lagged": {"discrete_contact_approximation": "lagged"},
+    "similar, 2 ms": {"time_step": 0.002, "discrete_contact_approximation": "similar"},
+}
+
+
+def reference_scenario():
+    """``scenarios/reference.yaml``: the physics the levers are priced against."""
+    from drake_kitting.config.scenario import load_scenario
+    from drake_kitting.paths import SCENARIOS_DIR
+
+    return load_scenario(SCENARIOS_DIR / "reference.yaml")
+
+
+def _variant_scenario(scenario, fields: dict):
+    """``scenario`` on the reference physics with ``fields`` changed."""
+    from drake_kitting.bench.fidelity import physics_of, with_physics
+
+    return with_physics(scenario, {**physics_of(reference_scenario()), **fields})
+
+
+def _whole_run_rtf(part: str, camera: bool, scenario, time_limit: float) -> float:
+    from drake_kitting.bench.common import bench_trial_spec
+    from drake_kitting.kitting.trial import build_trial, run_trial
+
+    spec = dataclasses.replace(bench_trial_spec(part, camera, time_limit), scenario=scenario)
+    trial = build_trial(spec)
+    trial.station.attach(trial.simulator)
+    record, trial = run_trial(spec, trial=trial)
+    return trial.context.get_time() / record.wall_time_s
 
 
 def bench_plant_floor(
@@ -122,14 +225,16 @@ def bench_plant_floor(
     camera: bool = False,
     time_limit: float = 10.0,
     variants: dict | None = None,
+    runs: int = 0,
 ) -> dict:
     """One cycle of ``part``, then its plant-only replay: the real-time factors of both, the
     plant's step time, and the replay's agreement with the run (see the module docstring).
 
-    ``variants``: name → scenario fields (e.g. ``{"2 ms": {"time_step": 0.002}}``) to replay
+    ``variants``: name → physics fields set on the reference physics (:data:`LEVERS`) to replay
     the same recorded inputs on other plants as well; their ``rtf_plant_only`` is the cost of
     that physics along (nearly) the same motion (such a replay drifts from the run, so only its
-    cost is reported)."""
+    cost is reported). ``runs``: also time that many whole cycles on each variant (interleaved),
+    ``rtf_run`` their median."""
     record, trial, initial, steps = record_cycle(part, camera, time_limit)
     scenario = trial.station.scenario
     r = replay(scenario, initial, steps)
@@ -153,12 +258,21 @@ def bench_plant_floor(
         "replay_part_position_diff_m": diff,
         "replay_faithful": diff <= REPLAY_TOLERANCE,
     }
-    for name, fields in (variants or {}).items():
-        wall = replay(dataclasses.replace(scenario, **fields), initial, steps)["wall"]
+    worlds = {name: _variant_scenario(scenario, f) for name, f in (variants or {}).items()}
+    for name, world in worlds.items():
+        wall = replay(world, initial, steps)["wall"]
         out.setdefault("variants", {})[name] = {
-            "fields": fields,
+            "fields": variants[name],
             "rtf_plant_only": simulated / sum(wall),
         }
+    rtfs: dict = {name: [] for name in worlds}
+    for _ in range(runs):
+        for name, world in worlds.items():
+            rtfs[name].append(_whole_run_rtf(part, camera, world, time_limit))
+    for name, values in rtfs.items():
+        if values:
+            out["variants"][name]["rtf_run"] = float(np.median(values))
+            out["variants"][name]["rtf_run_all"] = values
     return out
 
 
@@ -169,19 +283,27 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--variants",
         action="store_true",
-        help="also replay on a 2 ms plant and on the 'similar' and 'lagged' approximations",
+        help="also replay on each of issue 14's levers alone (LEVERS), on the reference physics",
+    )
+    ap.add_argument(
+        "--approximations",
+        action="store_true",
+        help="also replay on the 'similar' and 'lagged' approximations",
+    )
+    ap.add_argument(
+        "--runs",
+        type=int,
+        default=0,
+        help="whole cycles to time on every variant as well (interleaved; default 0)",
     )
     args = ap.parse_args(argv)
-    variants = None
+    variants = {}
     if args.variants:
-        variants = {
-            "time_step 2 ms": {"time_step": 0.002},
-            "similar": {"discrete_contact_approximation": "similar"},
-            "lagged": {"discrete_contact_approximation": "lagged"},
-            "similar, 2 ms": {"time_step": 0.002, "discrete_contact_approximation": "similar"},
-        }
+        variants.update(LEVERS)
+    if args.approximations:
+        variants.update(APPROXIMATIONS)
     try:
-        result = bench_plant_floor(args.part, args.camera, variants=variants)
+        result = bench_plant_floor(args.part, args.camera, variants=variants, runs=args.runs)
     except ValueError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -118,6 +118,15 @@ class Scenario:
     discrete_contact_approximation: str = field(
         default="sap", metadata={"choices": ("sap", "lagged", "similar", "tamsi")}
     )
+    #: The plant's output ports sampled at each step (Drake's default; its update is then an
+    #: unrestricted one, done before every other system's, which so read the state after the
+    #: step) or live (False: no sample of the contact results is recorded each step, and every
+    #: system reads the state before the step, one plant step later; the pad sensors' FIFO is
+    #: shortened by that step so that their readings' latency stays what it was, ``build.py``).
+    sampled_output_ports: bool = True
+    #: Lock the hand's idle joints in the plant's context (``station/idle_lock.py``): the pad
+    #: joints of every cup that touches nothing and the finger joints the driver is not moving.
+    lock_idle_joints: bool = False
     #: True pose of the pick surface (conveyor top) frame in world.
     pick_surface_pose: list[float] = vec(6, [0.50, -0.25, 0.0, 0.0, 0.0, 0.0])
     #: True pose of the place fixture's seat corner in world (tilts included).

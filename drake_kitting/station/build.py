@@ -36,7 +36,7 @@ initial targets, the valves are shut and the camera is off.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.geometry import (
@@ -60,6 +60,8 @@ from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.arm_driver import ArmDriver
 from drake_kitting.station.camera import CameraShutter, add_palm_camera
 from drake_kitting.station.hand_driver import HandDriver
+from drake_kitting.station.idle_lock import IdleLock, IdleLockApplier
+from drake_kitting.station.idle_lock import attach as attach_idle_lock
 from drake_kitting.station.indexing import instance_actuator_indices, instance_position_indices
 from drake_kitting.station.pad_sensor import PadSensors
 from drake_kitting.station.suction import SuctionCups
@@ -89,6 +91,19 @@ class Station:
     #: The SceneGraph holding the renderer (a mirror of the plant's perception geometry; None
     #: without the camera).
     render_scene_graph: object = None
+    #: The idle-joint lock's decision system and its applier (``idle_lock.py``; None unless the
+    #: scenario's ``lock_idle_joints``).
+    idle_lock: object = None
+    idle_lock_applier: object = None
+
+    def attach(self, simulator, monitor=None) -> None:
+        """Make ``simulator`` (of a diagram holding this station) run what the station does
+        between steps: apply the idle-joint locks (``idle_lock.py``; nothing without them).
+        ``monitor``: another Simulator monitor to call after every step as well."""
+        if self.idle_lock_applier is not None:
+            attach_idle_lock(simulator, self.idle_lock_applier, monitor)
+        elif monitor is not None:
+            simulator.set_monitor(monitor)
 
     def part_pose(self, context, k: int = 0) -> RigidTransform:
         """Ground truth for scoring: the true pose of part k in world."""
@@ -169,6 +184,7 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
         time_step=scenario.time_step,
         discrete_contact_approximation=scenario.discrete_contact_approximation,
         contact_model="hydroelastic_with_fallback",
+        use_sampled_output_ports=scenario.sampled_output_ports,
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
     plant.set_name("plant")
@@ -214,6 +230,22 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
     plant.SetDefaultPositions(hand, q_hand)
 
     return plant, scene_graph, arm, hand, specs, bodies
+
+
+def pad_sensor_config(scenario: Scenario):
+    """The pad sensors' configuration as built: the scenario's, with the FIFO shortened by one
+    plant step when the plant's output ports are live (``sampled_output_ports: false``).
+
+    With sampled ports the plant's step is an unrestricted update, which Drake's Simulator does
+    before every discrete update: the sensors sampling at time t read the state of t + dt. With
+    live ports the plant's step is a discrete update like theirs, and they read the state of t,
+    one step older. The FIFO is shortened by that step so that the readings lag the pads as
+    they did (and as the controller was tuned on)."""
+    c = scenario.pad_sensor
+    if scenario.sampled_output_ports:
+        return c
+    shift = round(scenario.time_step / c.period) * c.period
+    return replace(c, latency=max(0.0, c.latency - shift))
 
 
 def make_station(
@@ -274,7 +306,7 @@ def make_station(
     )
 
     # Pad sensors.
-    pads = builder.AddSystem(PadSensors(plant, scenario.pad_sensor, scenario.seed))
+    pads = builder.AddSystem(PadSensors(plant, pad_sensor_config(scenario), scenario.seed))
     pads.set_name("pad_sensors")
     builder.Connect(plant.get_state_output_port(hand), pads.GetInputPort("hand_state"))
 
@@ -317,6 +349,30 @@ def make_station(
     for name, port in inputs.items():
         builder.ExportInput(port, name)
 
+    idle_lock = applier = None
+    if scenario.lock_idle_joints:
+        idle_lock = builder.AddSystem(
+            IdleLock(
+                plant,
+                dt,
+                (
+                    [j.position_lower_limits()[0] for j in finger_joints],
+                    [j.position_upper_limits()[0] for j in finger_joints],
+                ),
+            )
+        )
+        idle_lock.set_name("idle_lock")
+        builder.Connect(scene_graph.get_query_output_port(), idle_lock.GetInputPort("query_object"))
+        builder.Connect(plant.get_state_output_port(hand), idle_lock.GetInputPort("hand_state"))
+        builder.Connect(
+            hand_driver.GetOutputPort("desired_state"),
+            idle_lock.GetInputPort("hand_desired_state"),
+        )
+        builder.ConnectInput(
+            "finger_position_command", idle_lock.GetInputPort("finger_position_command")
+        )
+        applier = IdleLockApplier(plant, idle_lock)
+
     builder.ExportOutput(plant.get_body_poses_output_port(), "ground_truth_body_poses")
     builder.ExportOutput(suction.GetOutputPort("suction_seal"), "ground_truth_suction_seal")
     builder.ExportOutput(scene_graph.get_query_output_port(), "query_object")
@@ -341,6 +397,8 @@ def make_station(
         meshcat=meshcat,
         visualizer=visualizer,
         render_scene_graph=render_scene_graph,
+        idle_lock=idle_lock,
+        idle_lock_applier=applier,
     )
 
 
