@@ -119,16 +119,6 @@ def _fault_args(values) -> list:
     return [parse_fault_option(v, CMDLINE, f"--fault[{k}]") for k, v in enumerate(values or [])]
 
 
-def _check_fault_phases(faults, scenario, scenario_path, task) -> None:
-    """Every ``on_phase`` must name a phase of the trial's task."""
-    from drake_kitting.config.faults import validate_faults
-
-    names = task.phase_names
-    validate_faults(faults, CMDLINE, "--fault", names)
-    if scenario is not None:
-        validate_faults(scenario.faults, scenario_path, "faults", names)
-
-
 def _task_arg(value, option: str = "--task"):
     from drake_kitting.config.phases import load_task
 
@@ -145,16 +135,21 @@ def _write_json(path, records) -> None:
 
 def _cmd_run(args) -> int:
     from drake_kitting.config.phases import load_task
-    from drake_kitting.kitting.trial import TrialSpec, build_trial, part_task_path, run_trial
+    from drake_kitting.kitting.trial import (
+        TrialSpec,
+        build_trial,
+        part_task_path,
+        resolve,
+        run_trial,
+    )
 
-    # Every input is checked before anything is built or simulated.
+    # Every input is loaded and checked once, before anything is built or simulated.
     part = _part_arg(args.part)
     task = _task_arg(args.task) or load_task(part_task_path(part))
     for path, option in ((args.html, "--html"), (args.plot, "--plot"), (args.json, "--json")):
         _out_path(path, option)
     faults = _fault_args(args.fault)
     scenario = _scenario_arg(args.scenario)
-    _check_fault_phases(faults, scenario, args.scenario, task)
     spec = TrialSpec(
         part=args.part,
         seed=_seed(args.seed),
@@ -163,6 +158,13 @@ def _cmd_run(args) -> int:
         scenario=scenario,
         task=args.task,
         faults=faults,
+    )
+    inputs = resolve(
+        spec,
+        part,
+        task,
+        scenario_file=args.scenario or "<scenario>",
+        faults_source=(CMDLINE, "--fault"),
     )
     meshcat = None
     if args.meshcat or args.html:
@@ -174,7 +176,7 @@ def _cmd_run(args) -> int:
         aim_at_work_cell(meshcat, scenario)  # opens on the work cell, live and in the HTML
         if args.meshcat:
             print(f"meshcat: {meshcat.web_url()}")
-    trial = build_trial(spec, meshcat=meshcat)
+    trial = build_trial(inputs, meshcat=meshcat)
     visualizer = trial.station.visualizer
     if args.html:
         visualizer.StartRecording(False)

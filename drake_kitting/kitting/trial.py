@@ -282,10 +282,18 @@ class TrialInputs:
     faults: list[FaultSpec]
 
 
-def resolve(spec: TrialSpec, part: PartSpec | None = None, task: Task | None = None) -> TrialInputs:
+def resolve(
+    spec: TrialSpec,
+    part: PartSpec | None = None,
+    task: Task | None = None,
+    scenario_file: str = "<scenario>",
+    faults_source: tuple[str, str] = ("<trial spec>", "faults"),
+) -> TrialInputs:
     """Load and check everything a trial needs, before anything is built or simulated: the part
-    (or ``part``, already loaded), its task (or ``task``), the world and the faults. Every
-    problem is an InputError naming the file and the field."""
+    (or ``part``, already loaded), its task (or ``task``), the world and the faults (each
+    ``on_phase`` against the task). Every problem is an InputError naming the file and the
+    field; ``scenario_file`` and ``faults_source`` (file, field) name where the scenario's and
+    the spec's faults came from."""
     part = part or load_part(spec.part)
     task = task or load_task(spec.task or part_task_path(part))
     task = task.with_grip_scale(grip_scale(task, part))
@@ -293,8 +301,8 @@ def resolve(spec: TrialSpec, part: PartSpec | None = None, task: Task | None = N
         task = task.with_hold_acceleration(hold_acceleration_for(part))
     scenario = _scenario_for(spec, part)
     names = task.phase_names
-    faults = validate_faults(scenario.faults, "<scenario>", "faults", names) + validate_faults(
-        spec.faults, "<trial spec>", "faults", names
+    faults = validate_faults(scenario.faults, scenario_file, "faults", names) + validate_faults(
+        spec.faults, *faults_source, names
     )
     truth = scenario
     if any(f.kind in SCENE_FAULTS for f in faults):
