@@ -220,10 +220,10 @@ ENVELOPE: dict[str, dict] = {
         ],
     },
     "pinch_2": {
-        "shapes": ("block", "hollow", "pocketed", "board"),
+        "shapes": ("block", "hollow", "pocketed"),
         "grasp_width_mm": (20.0, 60.0),
         "face_length_mm": (24.0, 80.0),
-        "face_height_mm": (2.0, 40.0),
+        "face_height_mm": (10.0, 40.0),
         "footprint_x_mm": (24.0, 80.0),
         "footprint_y_mm": (20.0, 60.0),
         "height_mm": (15.0, 40.0),
@@ -232,7 +232,19 @@ ENVELOPE: dict[str, dict] = {
         "hollow": True,
         "mu_static": (0.3, 0.8),
         "features": ("color_blob", "dark_blob"),
-        "narrowed": [],
+        "narrowed": [
+            {
+                "what": "pinched faces (2-finger pinch)",
+                "asked": "any (the issue gives width and mass only)",
+                "drawn": "10–40 mm tall, no boards",
+                "why": "two pads facing each other hold a part about the line between them; "
+                "on a 2–3.6 mm board edge their contact cannot stop the board pivoting on "
+                "that line (generalize --method pinch_2 --parts 8 --seed 1000: of the 5 "
+                "boards with 2.0–5.4 mm faces, 3 dropped in the lift, 'finger 1 has no grip', "
+                "and 2 landed 1.6 and 2.4 mm off; the three blocks with 12–35 mm faces were "
+                "held). Thin boards are the 3-finger pinch's",
+            },
+        ],
     },
     "pinch_3": {
         "shapes": ("block", "hollow", "pocketed", "board"),
@@ -807,9 +819,9 @@ def _pinch_part(rng, method: str, mass_g: float, colour, contact) -> dict:
     if shape == "board":
         t = _u(rng, t_lo, 6.0)
     elif shape == "block":
-        t = _u(rng, 6.0, t_hi)
+        t = _u(rng, max(6.0, t_lo), t_hi)
     else:  # hollow, pocketed: room for walls and a void
-        t = _u(rng, 10.0, t_hi)
+        t = _u(rng, max(10.0, t_lo), t_hi)
     squeeze = pinch_squeeze(method, mass_g * 1e-3, contact["mu_dynamic"])
     z_g, s = pinch_grasp_height(method, w, t, squeeze)
     top = s + t
