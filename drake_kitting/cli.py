@@ -221,7 +221,10 @@ def _cmd_experiment(args) -> int:
         raise InputError(CMDLINE, "experiment", f"no experiment {args.number} (1 or 2)")
     _at_least(args.trials, 1, "--trials")
     _out_path(args.json, "--json")
-    records = run_experiment(args.number, trials=args.trials, progress=not args.no_progress)
+    scenario = _scenario_arg(args.scenario)
+    records = run_experiment(
+        args.number, trials=args.trials, progress=not args.no_progress, scenario=scenario
+    )
     print(format_table(records))
     print()
     print("median phase durations [s]:")
@@ -592,6 +595,11 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--trials", type=int, default=5)
     e.add_argument("--json", default=None)
     e.add_argument("--no-progress", action="store_true")
+    e.add_argument(
+        "--scenario",
+        default=None,
+        help="scenario YAML, e.g. scenarios/paper_tilted.yaml (default: scenarios/default.yaml)",
+    )
     e.set_defaults(func=_cmd_experiment)
 
     m = sub.add_parser("montecarlo", help="Monte Carlo over pose errors and sensor scales")

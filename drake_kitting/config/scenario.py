@@ -131,6 +131,11 @@ class Scenario:
     pick_surface_pose: list[float] = vec(6, [0.50, -0.25, 0.0, 0.0, 0.0, 0.0])
     #: True pose of the place fixture's seat corner in world (tilts included).
     fixture_pose: list[float] = vec(6, [0.45, 0.20, 0.0, 0.0, 0.0, 0.0])
+    #: What the upper system believes of the two (None: the true poses). The given pick and place
+    #: poses are its beliefs plus a trial's errors: a world truly tilted while the cell's data
+    #: say flat (the paper's §4.2, ``scenarios/paper_tilted.yaml``).
+    given_pick_surface_pose: list[float] | None = field(default=None, metadata={"shape": (6,)})
+    given_fixture_pose: list[float] | None = field(default=None, metadata={"shape": (6,)})
     parts: list[PartPlacement] = field(default_factory=lambda: [PartPlacement()])
     arm: ArmConfig = field(default_factory=ArmConfig)
     hand: HandConfig = field(default_factory=HandConfig)
@@ -141,6 +146,16 @@ class Scenario:
     seed: int = 0
     #: Injected faults (``config/faults.py``; issue 5). Default: none.
     faults: list[FaultSpec] = field(default_factory=list)
+
+    def believed(self) -> "Scenario":
+        """The world as the upper system believes it: the given poses in place of the true."""
+        return dataclasses.replace(
+            self,
+            pick_surface_pose=list(self.given_pick_surface_pose or self.pick_surface_pose),
+            fixture_pose=list(self.given_fixture_pose or self.fixture_pose),
+            given_pick_surface_pose=None,
+            given_fixture_pose=None,
+        )
 
     def replace(self, **changes) -> "Scenario":
         return dataclasses.replace(self, **changes)

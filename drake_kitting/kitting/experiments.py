@@ -31,18 +31,25 @@ PICK_ERROR_2 = [10.0, 10.0, 0.0, 1.5, 0.0, 0.0]
 PLACE_ERROR_2 = [-10.0, -10.0, 0.0, -1.5, 0.0, 0.0]
 
 
-def run_experiment(number: int, trials: int = 5, progress: bool = True) -> list:
-    """Run experiment 1 or 2; returns the TrialRecords."""
+def run_experiment(number: int, trials: int = 5, progress: bool = True, scenario=None) -> list:
+    """Run experiment 1 or 2; returns the TrialRecords. ``scenario``: the world of every trial
+    (default ``scenarios/default.yaml``). Where it gives the upper system's beliefs of the
+    world (``given_*_pose``, e.g. ``scenarios/paper_tilted.yaml``), the world carries the tilt:
+    the given poses are those beliefs off by the experiment's position errors only."""
     if number == 1:
         parts, pick, place = EXPERIMENT_1_PARTS, [0.0] * 6, [0.0] * 6
     elif number == 2:
         parts, pick, place = EXPERIMENT_2_PARTS, PICK_ERROR_2, PLACE_ERROR_2
     else:
         raise ValueError(f"no experiment {number}")
+    if scenario is not None and (scenario.given_pick_surface_pose or scenario.given_fixture_pose):
+        pick, place = [*pick[0:3], 0.0, 0.0, 0.0], [*place[0:3], 0.0, 0.0, 0.0]
     jobs = [(p, k) for p in parts for k in range(trials)]
     records = []
     for part, k in tqdm(jobs, desc=f"experiment {number}", disable=not progress, unit="trial"):
-        spec = TrialSpec(part=part, seed=k, pick_error=list(pick), place_error=list(place))
+        spec = TrialSpec(
+            part=part, seed=k, pick_error=list(pick), place_error=list(place), scenario=scenario
+        )
         record, _ = run_trial(spec, trial_index=k)
         records.append(record)
     return records

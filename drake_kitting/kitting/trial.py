@@ -433,16 +433,16 @@ def _add_camera_features(builder, inputs, task, station, controller, injector, b
 
 
 def _add_upper_system(builder, inputs: TrialInputs, station, controller, X_PF):
-    """The upper system's given poses, with their errors, wired to the controller; returns the
-    given pick and place poses."""
-    spec, part, scenario = inputs.spec, inputs.part, inputs.scenario
+    """The upper system's given poses, wired to the controller: its beliefs of the world
+    (``Scenario.believed``) with the trial's errors; returns the given pick and place poses."""
+    spec, part, scenario = inputs.spec, inputs.part, inputs.scenario.believed()
     X_true_part = pose6(scenario.pick_surface_pose) @ pose6(scenario.parts[0].pose)
     given_pick = perturb(X_true_part, spec.pick_error)
     nominal_seat = true_seat_pose(scenario, part)
     given_place = perturb(nominal_seat, spec.place_error)
     # The mark is fixture data: given with the same error as the place pose (it is the same
     # fixture, believed at the same wrong pose).
-    X_SM = nominal_seat.inverse() @ _true_mark_pose(station)
+    X_SM = true_seat_pose(inputs.scenario, part).inverse() @ _true_mark_pose(station)
     given_mark = given_place @ X_SM
     # The part's place teach (kitting/teach_place.py): the place pose shifted by the opposite of
     # where an error-free cycle leaves the part; the mark stays where the fixture data put it.
