@@ -1,4 +1,4 @@
-"""Part files: one YAML file per part, no code per part (DESIGN.md §4 "parts are data").
+"""Part files: one YAML file per part, no code per part (a new part is data, not code).
 
 A part file ``models/parts/<name>.yaml`` describes a rigid part: its shape (a list of primitives),
 mass properties, how it is grasped, what the palm camera looks for on it, and its contact

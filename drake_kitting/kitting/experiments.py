@@ -1,4 +1,4 @@
-"""The paper's experiments (Abe et al. §4, DESIGN §2.5), reproduced in simulation.
+"""The paper's experiments (Abe et al. §4), reproduced in simulation.
 
 * **Experiment 1**: one program (the ``pinch_3`` task) pinches the three hard parts — the
   heaviest with an off-centre centre of mass, the densest, the thin uneven one — 5 trials each.

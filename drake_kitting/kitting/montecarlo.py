@@ -5,7 +5,7 @@ Each trial draws, from its own seed (``numpy.random.SeedSequence([seed, k])``):
 * given-pose errors, uniform within ±10 mm (x, y), ±3 mm (z) and ±1.5° (roll, pitch, yaw), for
   the pick and the place independently;
 * pad-sensor scale errors, uniform within ±30 % per cup for push-in and for tilt (the paper's
-  claim that the sensors need no precise calibration, DESIGN §2.1); sensor noise stays on;
+  claim that the sensors need no precise calibration, Abe et al. §2.2); sensor noise stays on;
 * a camera scale error, uniform within ±30 %: the true palm camera's focal length is the
   nominal one times (1 + e) (its field of view changes accordingly), while the phases' K_cam
   (eq. 5's pixel → metre factors) stay those of the nominal camera. The controller's

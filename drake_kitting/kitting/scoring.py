@@ -1,4 +1,4 @@
-"""Scoring a kitting cycle against the truth (DESIGN §5): placement error, angle error, success.
+"""Scoring a kitting cycle against the truth: placement error, angle error, success.
 
 The intended seat of a part is in the place fixture's L-guide: the part's footprint pushed into
 the guide's corner, its bottom on the seat face, its x along the guide's wall A. With the part
@@ -16,7 +16,7 @@ from pydrake.math import RigidTransform
 from drake_kitting.config.part import PartSpec, half_extents
 from drake_kitting.config.scenario import Scenario, pose6
 
-#: A part counts as seated when within these of its seat (DESIGN §1: within 1 mm).
+#: A part counts as seated when within these of its seat (the paper's Table 1: within 1 mm).
 POSITION_TOLERANCE_MM = 1.0
 ANGLE_TOLERANCE_DEG = 1.0
 

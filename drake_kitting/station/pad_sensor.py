@@ -4,7 +4,7 @@ The paper's hand has a capacitive sensor per pad measuring its deformation in 3 
 two tilts, §3.1.1). Here each reading is the deflection of the pad's compliant mount joint,
 passed through what makes a real sensor imperfect: a per-cup scale error, white noise,
 quantisation and a latency of whole sample periods. The controller must work with these readings
-without calibration (DESIGN §2.1) — the scale errors are there to test that claim.
+without calibration (Abe et al. §2.2) — the scale errors are there to test that claim.
 
 Noise is drawn once, at construction, into a table indexed by the sample count, so a run is
 deterministic for a given seed and no random generator runs on the per-step path.

@@ -1,4 +1,4 @@
-# Brass block: Experiment 1 of Abe et al., "the densest and heavy" part (DESIGN.md §2.5).
+# Brass block: Experiment 1 of Abe et al., "the densest and heavy" part (Abe et al. §4).
 # Modelled on a machined free-cutting brass (CuZn39Pb3, 8.5 g/cm³) rectangular hollow block,
 # 70 x 30 x 26 mm with 5 mm walls (0.274 kg): the densest material and heavy.
 # Why this shape (measured, on the hand of models/hand/three_finger_hand.sdf):

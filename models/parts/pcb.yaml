@@ -1,5 +1,5 @@
 # Printed circuit board: the Experiment-2 part of Abe et al. with surface-mount parts and no
-# suction face, picked by a 3-finger pinch, two parallel fingers opposing one (DESIGN.md §2.5).
+# suction face, picked by a 3-finger pinch, two parallel fingers opposing one (Abe et al. §4).
 # Modelled on a 70 x 60 mm, 1.6 mm FR-4 board (1.85 g/cm³, green solder mask) kitted with four
 # nylon M3 hex standoffs (Ø5.5 x 18 mm, 0.3 g each) fitted under its corners, so the board sits
 # 18 mm above the surface and the fingers, whose tips reach 15 mm beyond the large cups' centres,

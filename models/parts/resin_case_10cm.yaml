@@ -1,4 +1,4 @@
-# 10 cm resin case: the bulky Experiment-2 part of Abe et al. (DESIGN.md §2.5), whose inertia
+# 10 cm resin case: the bulky Experiment-2 part of Abe et al. (Abe et al. §4), whose inertia
 # loads the suction pad. Modelled on a moulded instrument-enclosure half in light-grey ABS
 # (RAL 7035, 1.05 g/cm³), 100 x 60 x 30 mm, 2.5 mm walls, open side down, with internal ribs and
 # screw bosses: 0.10 kg instead of the 0.19 kg of a solid block. Picked with the large pad on the

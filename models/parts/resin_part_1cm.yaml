@@ -1,5 +1,5 @@
 # 1 cm-wide resin part: the Experiment-2 part of Abe et al. whose suction spot is off its centre
-# of mass (DESIGN.md §2.5). Modelled on a small moulded lever in black glass-filled PPS
+# of mass (Abe et al. §4). Modelled on a small moulded lever in black glass-filled PPS
 # (PPS-GF40, 1.65 g/cm³): a 40 x 10 x 6 mm bar with a 14 x 10 x 2 mm boss on its +x end that
 # carries a brass M3 heat-set insert (Ø5 x 6 mm, 8.5 g/cm³). Boss and insert pull the COM 3.2 mm
 # towards +x; the flat for the small pad (Ø6 mm) is at x = -7 mm, 10.2 mm from the COM.

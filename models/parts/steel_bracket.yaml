@@ -1,5 +1,5 @@
 # Steel bracket: Experiment 1 of Abe et al., "the heaviest, with an off-centre centre of mass"
-# (DESIGN.md §2.5). Modelled on a machined steel mounting block (7.85 g/cm³), 70 x 30 x 26 mm,
+# (Abe et al. §4). Modelled on a machined steel mounting block (7.85 g/cm³), 70 x 30 x 26 mm,
 # solid in its +x half and pocketed in its -x half (a 35 x 22 x 20 mm pocket open at the top
 # and at the -x end, between 4 mm side walls on a 6 mm floor): 0.308 kg, the heaviest part, its
 # COM 6.9 mm towards +x from the footprint centre, where the fingers close.

@@ -1,5 +1,5 @@
 # Thin steel plate: Experiment 1 of Abe et al., "thin, with an uneven shape, the heaviest such"
-# (DESIGN.md §2.5). Modelled on a 4 mm hot-rolled steel plate (7.85 g/cm³) bent into a channel
+# (Abe et al. §4). Modelled on a 4 mm hot-rolled steel plate (7.85 g/cm³) bent into a channel
 # 70 x 26 x 26 mm, open at the top, with two embossed ribs along its floor and a welded M6 nut
 # near its +x end: thin and uneven (no flat face for a cup to seal on), 0.164 kg.
 # Pinched on the outer faces of its two flanges, which are full-length and full-height, as on
