@@ -34,8 +34,8 @@ from drake_kitting.config.part import (
     inertia_matrix,
     list_parts,
     load_part,
-    part_sdf,
 )
+from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.errors import InputError
 from drake_kitting.kitting.trial import part_task_path
 

@@ -41,7 +41,8 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import RgbdSensor
 
-from drake_kitting.config.part import PartSpec, grasp_pose_in_part, part_sdf
+from drake_kitting.config.part import PartSpec, grasp_pose_in_part
+from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package

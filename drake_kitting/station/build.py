@@ -53,7 +53,8 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, Multibody
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from drake_kitting.config.part import PartSpec, load_part, part_sdf
+from drake_kitting.config.part import PartSpec, load_part
+from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.config.scenario import Scenario, pose6
 from drake_kitting.paths import ARM_JOINT_NAMES, ARM_URL, HAND_URL, register_package
 from drake_kitting.robot import hand_geometry as hg
