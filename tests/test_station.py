@@ -20,6 +20,7 @@ from drake_kitting.config.scenario import (
 from drake_kitting.errors import InputError
 from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import fix_default_inputs, make_station
+from drake_kitting.station.idle_lock import DECISION_PERIOD
 
 F3_LARGE = hg.cup_names().index("finger_3_cup_large")
 F3_SMALL = hg.cup_names().index("finger_3_cup_small")
@@ -394,9 +395,11 @@ def test_idle_joints_lock_while_clear_and_unlock_before_the_cup_touches():
     touching = [r for r in log if r[1] < 0.0]
     assert touching and not any(any(r[2][f3]) for r in touching)
     assert rig.port("pad_readings")[3 * F3_LARGE] > 0.002  # pressed 3 mm: the pad gives
-    # Fingers 1 and 2 and their cups touch nothing: locked all along after the first step.
+    # Fingers 1 and 2 and their cups touch nothing: locked all along from the step after the
+    # second decision (the first knows no speed, so it locks nothing).
     others = slice(0, 3 * 2 * hg.CUPS_PER_FINGER)
-    assert all(all(r[2][others]) and all(r[3][0:4]) for r in log if r[0] >= 0.01)
+    settled = 2 * DECISION_PERIOD + 2 * s.time_step
+    assert all(all(r[2][others]) and all(r[3][0:4]) for r in log if r[0] >= settled)
 
 
 def test_a_finger_command_unlocks_the_finger_on_the_step_it_moves():

@@ -156,8 +156,8 @@ def replay(scenario, initial, steps) -> dict:
         idle_command = idle.GetInputPort("finger_position_command")
         simulator.set_monitor(lambda c: (applier(c), EventStatus.DidNothing())[1])
     simulator.Initialize()
-    clock = time.perf_counter
-    wall = []
+    clock, cpu_clock = time.perf_counter, time.process_time
+    wall, cpu = [], []
     for (t, arm_x, hand_x, forces, locks), (t_next, *_) in zip(steps[:-1], steps[1:], strict=True):
         if t_next <= t:
             continue
@@ -171,10 +171,11 @@ def replay(scenario, initial, steps) -> dict:
         if idle is not None:
             idle_desired.FixValue(ic, hand_x)
             idle_command.FixValue(ic, hand_x[slots])
-        a = clock()
+        a, c = clock(), cpu_clock()
         simulator.AdvanceTo(t_next)
         wall.append(clock() - a)
-    return {"wall": wall, "plant": plant, "plant_context": pc}
+        cpu.append(cpu_clock() - c)
+    return {"wall": wall, "cpu": cpu, "plant": plant, "plant_context": pc}
 
 
 #: Issue 14's levers, each alone: physics fields set on the reference physics
@@ -209,15 +210,17 @@ def _variant_scenario(scenario, fields: dict):
     return with_physics(scenario, {**physics_of(reference_scenario()), **fields})
 
 
-def _whole_run_rtf(part: str, camera: bool, scenario, time_limit: float) -> float:
+def _whole_run_rtf(part: str, camera: bool, scenario, time_limit: float) -> tuple[float, float]:
     from drake_kitting.bench.common import bench_trial_spec
     from drake_kitting.kitting.trial import build_trial, run_trial
 
     spec = dataclasses.replace(bench_trial_spec(part, camera, time_limit), scenario=scenario)
     trial = build_trial(spec)
     trial.station.attach(trial.simulator)
+    c0 = time.process_time()
     record, trial = run_trial(spec, trial=trial)
-    return trial.context.get_time() / record.wall_time_s
+    simulated = trial.context.get_time()
+    return simulated / record.wall_time_s, simulated / (time.process_time() - c0)
 
 
 def bench_plant_floor(
@@ -233,8 +236,9 @@ def bench_plant_floor(
     ``variants``: name → physics fields set on the reference physics (:data:`LEVERS`) to replay
     the same recorded inputs on other plants as well; their ``rtf_plant_only`` is the cost of
     that physics along (nearly) the same motion (such a replay drifts from the run, so only its
-    cost is reported). ``runs``: also time that many whole cycles on each variant (interleaved),
-    ``rtf_run`` their median."""
+    cost is reported). ``runs``: also time that many whole cycles on each variant and replay it
+    that many times (interleaved), ``rtf_run`` and ``rtf_plant_only`` the medians; ``cpu_*``
+    the same over this process's CPU time (steadier on a shared machine)."""
     record, trial, initial, steps = record_cycle(part, camera, time_limit)
     scenario = trial.station.scenario
     r = replay(scenario, initial, steps)
@@ -258,12 +262,19 @@ def bench_plant_floor(
         "replay_part_position_diff_m": diff,
         "replay_faithful": diff <= REPLAY_TOLERANCE,
     }
+    out["cpu_rtf_plant_only"] = simulated / sum(r["cpu"])
     worlds = {name: _variant_scenario(scenario, f) for name, f in (variants or {}).items()}
-    for name, world in worlds.items():
-        wall = replay(world, initial, steps)["wall"]
+    # Every variant replayed ``max(1, runs)`` times, interleaved; medians.
+    replays: dict = {name: [] for name in worlds}
+    for _ in range(max(1, runs)):
+        for name, world in worlds.items():
+            v = replay(world, initial, steps)
+            replays[name].append((simulated / sum(v["wall"]), simulated / sum(v["cpu"])))
+    for name, values in replays.items():
         out.setdefault("variants", {})[name] = {
             "fields": variants[name],
-            "rtf_plant_only": simulated / sum(wall),
+            "rtf_plant_only": float(np.median([v[0] for v in values])),
+            "cpu_rtf_plant_only": float(np.median([v[1] for v in values])),
         }
     rtfs: dict = {name: [] for name in worlds}
     for _ in range(runs):
@@ -271,8 +282,10 @@ def bench_plant_floor(
             rtfs[name].append(_whole_run_rtf(part, camera, world, time_limit))
     for name, values in rtfs.items():
         if values:
-            out["variants"][name]["rtf_run"] = float(np.median(values))
-            out["variants"][name]["rtf_run_all"] = values
+            v = out["variants"][name]
+            v["rtf_run"] = float(np.median([x[0] for x in values]))
+            v["cpu_rtf_run"] = float(np.median([x[1] for x in values]))
+            v["rtf_run_all"] = [x[0] for x in values]
     return out
 
 

@@ -7,7 +7,7 @@ large-cup cycle five of the six cups touch nothing and the fingers stand still f
 replayed with those joints locked, the 10 cm case's plant step costs about 1.3× less.
 
 **Decision** (the ``idle_lock`` system, in the station: from the station's own inputs and what
-it senses, never from the controller's phase), every ``period``:
+it senses, never from the controller's phase), every :data:`DECISION_PERIOD`:
 
 * cup k's three pad joints are idle while the cup's collision geometry is farther than a
   margin from every geometry it could touch (SceneGraph's
@@ -26,8 +26,9 @@ abstract *parameter* of the plant's context, and events may only change state (d
 #20571). The decision is therefore this system's state (output ``joint_locks``), and
 :func:`attach` installs a Simulator monitor that applies it between steps (the monitor runs
 after every step with the root context; this is what changing the context between two
-``AdvanceTo`` calls would do, once per step). A lock takes effect on the step after the
-decision, so the margin covers two steps of the cup's motion; ``HORIZON`` holds several.
+``AdvanceTo`` calls would do, once per step). A decision holds until the next one and takes
+effect on the step after it is made: the margin covers the cup's motion over that time
+(:data:`HORIZON`).
 
 Enabled by the scenario's ``lock_idle_joints`` (default off).
 """
@@ -45,8 +46,12 @@ from drake_kitting.station.indexing import instance_actuator_indices, instance_p
 
 #: Clearance [m] below which a cup or finger counts as possibly touching, at rest.
 MARGIN = 0.003
-#: The margin grows by the body's speed times this [s] (a lock acts a step after it is decided).
-HORIZON = 0.010
+#: How often the clearances are checked [s] (a distance query and Python: about 0.2 ms a time
+#: here, too dear every step); the finger commands are checked every step.
+DECISION_PERIOD = 0.010
+#: The margin grows by the body's speed times this [s]: a decision holds until the next one and
+#: acts a step after it is made, so this covers 1.5 × (DECISION_PERIOD + two 2 ms steps).
+HORIZON = 0.021
 #: A pad is at rest near zero when |push| < PAD_Q [m], |tilt| < PAD_TILT [rad] and every rate
 #: below PAD_V [m/s or rad/s].
 PAD_Q = 2e-4
@@ -102,11 +107,17 @@ class IdleLock(LeafSystem):
         self._frames = [plant.GetBodyFrameIdOrThrow(b.index()) for b in self._cup_bodies] + [
             plant.GetBodyFrameIdOrThrow(b.index()) for b in self._finger_bodies
         ]
-        self._period = period
+        self._every = max(1, round(DECISION_PERIOD / period))
+        self._period = self._every * period
         n = len(self._pad_names) + len(self._finger_names)
         self._n = n
+        self._n_pad = len(self._pad_names)
+        # Group 0: the decision; group 1: the step count, then each cup's and finger link's
+        # world position at the last decision (its speed is the change over the period).
         self._locks = self.DeclareDiscreteState(n)
-        self._last = self.DeclareDiscreteState(np.full(3 * len(self._frames), np.nan))
+        self._memory = self.DeclareDiscreteState(
+            np.concatenate([[0.0], np.full(3 * len(self._frames), np.nan)])
+        )
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareStateOutputPort("joint_locks", self._locks)
 
@@ -117,7 +128,7 @@ class IdleLock(LeafSystem):
 
     def _clearances(self, context, query, positions):
         """Per cup and per finger link: whether it is clear of everything by its margin."""
-        last = context.get_discrete_state(self._last).value().reshape(-1, 3)
+        last = context.get_discrete_state(self._memory).value()[1:].reshape(-1, 3)
         speed = np.linalg.norm(positions - last, axis=1) / self._period
         # First update (no last position): as if fast, so nothing locks before it is known.
         speed[~np.isfinite(speed)] = 10.0
@@ -138,10 +149,17 @@ class IdleLock(LeafSystem):
         return cup > cup_margin, finger > finger_margin
 
     def _update(self, context, discrete_state):
+        memory = context.get_discrete_state(self._memory).value()
+        count = int(memory[0])
+        discrete_state.get_mutable_vector(self._memory).SetAtIndex(0, count + 1)
+        if count % self._every:
+            self._unlock_commanded(context, discrete_state)
+            return
         query = self._query.Eval(context)
         positions = np.array([query.GetPoseInWorld(f).translation() for f in self._frames])
         cup_clear, finger_clear = self._clearances(context, query, positions)
-        discrete_state.get_mutable_vector(self._last).SetFromVector(positions.ravel())
+        m = discrete_state.get_mutable_vector(self._memory)
+        m.SetFromVector(np.concatenate([[count + 1], positions.ravel()]))
         x = self._state.Eval(context)
         q, v = x[: self._nq], x[self._nq :]
         locks = np.zeros(len(self._pad_names) + len(self._finger_names))
@@ -168,6 +186,29 @@ class IdleLock(LeafSystem):
                 locks[n_pad + 2 * i : n_pad + 2 * i + 2] = 1.0
         discrete_state.get_mutable_vector(self._locks).SetFromVector(locks)
 
+    def _unlock_commanded(self, context, discrete_state) -> None:
+        """Between decisions: unlock a locked finger as soon as its command differs from the
+        driver's set-point (the driver starts moving it on this step)."""
+        locks = context.get_discrete_state(self._locks).value()
+        n_pad = self._n_pad
+        if not any(locks[n_pad:]):
+            return
+        q_d = self._desired.Eval(context)[self._finger_slots]
+        command = self._command.Eval(context)
+        out = None
+        for i in range(hg.NUM_FINGERS):
+            a, b = n_pad + 2 * i, n_pad + 2 * i + 2
+            if not locks[a]:
+                continue
+            for j in (2 * i, 2 * i + 1):
+                target = min(max(command[j], self._lower[j]), self._upper[j])
+                if abs(target - q_d[j]) > COMMAND_EPS:
+                    out = locks.copy() if out is None else out
+                    out[a:b] = 0.0
+                    break
+        if out is not None:
+            discrete_state.get_mutable_vector(self._locks).SetFromVector(out)
+
 
 class IdleLockApplier:
     """Applies an :class:`IdleLock`'s decision to the plant's context (see the module
@@ -178,6 +219,7 @@ class IdleLockApplier:
         self._system = idle_lock
         self._joints = idle_lock.joints()
         self._applied = None
+        self._last = None
         self.changes = 0
 
     @property
@@ -186,12 +228,11 @@ class IdleLockApplier:
         return list(self._joints)
 
     def __call__(self, root_context) -> None:
-        locks = self._system.GetOutputPort("joint_locks").Eval(
-            self._system.GetMyContextFromRoot(root_context)
-        )
-        wanted = tuple(bool(v > 0.5) for v in locks)
-        if wanted == self._applied:
+        locks = self._system.GetMyContextFromRoot(root_context).get_discrete_state(0).value()
+        if self._applied is not None and (locks == self._last).all():
             return
+        self._last = locks.copy()
+        wanted = tuple(bool(v > 0.5) for v in locks)
         pc = self._plant.GetMyMutableContextFromRoot(root_context)
         for k, (joint, lock) in enumerate(zip(self._joints, wanted, strict=True)):
             if self._applied is not None and self._applied[k] == lock:
@@ -210,6 +251,7 @@ class IdleLockApplier:
             if joint.is_locked(pc):
                 joint.Unlock(pc)
         self._applied = None
+        self._last = None
 
 
 def attach(simulator: Simulator, applier: IdleLockApplier, monitor=None) -> None:
