@@ -50,20 +50,12 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import (
-    RD_PICK,
-    RD_PLACE,
-    RD_TARGET,
-    REF_CURRENT,
-    REF_MARK,
-    REF_NONE,
-    REF_PICK,
-    REF_PICK_BY_VIEW,
-    REF_PICK_VIEW,
-    REF_PLACE_BY_MARK,
     TOOL_CAMERA,
     TOOL_CUP,
     TOOL_PINCH,
     ControllerConfig,
+    RdFrame,
+    Reference,
 )
 from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.robot.arm_model import RobotModel
@@ -71,6 +63,7 @@ from drake_kitting.robot.arm_model import RobotModel
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
 _CAMERA_IN_P = tuple(float(v) for v in hg.CAMERA_IN_P)
+_NO_REFERENCE = Reference.NONE  # for the tick: a global is read faster than an enum's member
 #: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6),
 #: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
 ENTRY_SIZE = 42
@@ -460,7 +453,7 @@ class Abstraction(LeafSystem):
             d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
 
         # Δx, eq. (5).
-        if p.reference == REF_NONE:
+        if p.reference == _NO_REFERENCE:
             pose_error = _ZERO6
         else:
             w = _rotation_vector_of_difference(e, R)
@@ -511,17 +504,17 @@ class Abstraction(LeafSystem):
         old = context.get_discrete_state(self._s_entry).get_value()
         e[_I_VIS] = 1.0 if p.i_VFB else 0.0
         e[_I_CV : _I_C + 12] = old[_I_CV : _I_C + 12]  # the vision correction carries on
-        if p.reference != REF_NONE:
-            if p.reference == REF_CURRENT:
+        if p.reference != Reference.NONE:
+            if p.reference == Reference.CURRENT:
                 X_target = d.tool_pose() @ p.X_RT
-            elif p.reference == REF_MARK:
+            elif p.reference == Reference.MARK:
                 X_target = self._offset(self._mark_frame(context, p), p)
-            elif p.reference == REF_PICK_VIEW:
+            elif p.reference == Reference.PICK_VIEW:
                 X_ref = self._pick.Eval(context) @ self._feature.Eval(context)
                 X_target = self._offset(X_ref, p)
             else:
-                if p.reference in (REF_PLACE_BY_MARK, REF_PICK_BY_VIEW):
-                    if p.reference == REF_PLACE_BY_MARK:
+                if p.reference in (Reference.PLACE_BY_MARK, Reference.PICK_BY_VIEW):
+                    if p.reference == Reference.PLACE_BY_MARK:
                         # C = (camera now) (given mark ∘ mark_offset)⁻¹: what vision corrected.
                         given = self._place.Eval(context)
                         expected = self._mark_frame(context, p) @ p.X_mark_offset
@@ -532,7 +525,8 @@ class Abstraction(LeafSystem):
                     vfb = context.get_discrete_state(self._s_vfb).get_value()
                     given = self._vision_correction(d, e, old, expected, vfb) @ given
                 else:
-                    given = (self._pick if p.reference == REF_PICK else self._place).Eval(context)
+                    given_port = self._pick if p.reference == Reference.PICK else self._place
+                    given = given_port.Eval(context)
                 X_PG = self._grasp.Eval(context)
                 if p.offset_in_part:
                     X_target = given @ p.X_RT @ X_PG
@@ -543,10 +537,10 @@ class Abstraction(LeafSystem):
             R_target = X_target.rotation().matrix()
             e[_I_R : _I_R + 9] = R_target.ravel()
             e[_I_P : _I_P + 3] = X_target.translation()
-        if p.r_d_frame == RD_TARGET:
+        if p.r_d_frame == RdFrame.TARGET:
             e[_I_RD : _I_RD + 9] = e[_I_R : _I_R + 9]
-        elif p.r_d_frame in (RD_PICK, RD_PLACE):
-            given = self._pick if p.r_d_frame == RD_PICK else self._place
+        elif p.r_d_frame in (RdFrame.PICK, RdFrame.PLACE):
+            given = self._pick if p.r_d_frame == RdFrame.PICK else self._place
             e[_I_RD : _I_RD + 9] = given.Eval(context).rotation().matrix().ravel()
         e[_I_TARE : _I_TARE + 3] = f_W
         d.entry[:] = e  # for the latch

@@ -66,12 +66,9 @@ from drake_kitting.controller.parameters import (
     REASON_NONE,
     REASON_TIMEOUT,
     REASON_VACUUM_LOST,
-    REF_PICK,
-    REF_PICK_BY_VIEW,
-    REF_PLACE,
-    REF_PLACE_BY_MARK,
     RUNNING,
     STATUS_NAMES,
+    Reference,
 )
 from drake_kitting.robot import hand_geometry as hg
 
@@ -87,7 +84,12 @@ FINGER_TOLERANCE = 0.05
 #: fingers 2 and 3 turned the board against it and it ended at 0.46.
 GRIP_FRACTION = 0.6
 #: References whose target is a given pose (a descent onto it measures where contact was).
-_POSE_REFERENCES = (REF_PICK, REF_PLACE, REF_PICK_BY_VIEW, REF_PLACE_BY_MARK)
+_POSE_REFERENCES = (
+    Reference.PICK,
+    Reference.PLACE,
+    Reference.PICK_BY_VIEW,
+    Reference.PLACE_BY_MARK,
+)
 _Q_LOWER = [hg.SPREAD_LIMITS[0], hg.FLEX_LIMITS[0]] * hg.NUM_FINGERS
 _Q_UPPER = [hg.SPREAD_LIMITS[1], hg.FLEX_LIMITS[1]] * hg.NUM_FINGERS
 
@@ -314,8 +316,8 @@ def describe_failure(reason: int, params) -> str:
     the controller detected and where, e.g. ``"part lost in phase lift_large_cup (vacuum lost)"``.
     The text before any `` (`` is what the Monte Carlo summary groups failures by."""
     name = params.name
-    pick = params.reference in (REF_PICK, REF_PICK_BY_VIEW)
-    place = params.reference in (REF_PLACE, REF_PLACE_BY_MARK)
+    pick = params.reference in (Reference.PICK, Reference.PICK_BY_VIEW)
+    place = params.reference in (Reference.PLACE, Reference.PLACE_BY_MARK)
     if reason == REASON_TIMEOUT:
         return f"timeout in phase {name}"
     if reason == REASON_VACUUM_LOST:

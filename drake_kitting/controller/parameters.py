@@ -11,6 +11,7 @@ vectors follow ``hand_geometry.finger_joint_names()`` (per finger: spread, flex)
 follow ``hand_geometry.cup_names()``.
 """
 
+import enum
 import math
 from dataclasses import dataclass, field, replace
 
@@ -43,24 +44,35 @@ REASON_NAMES = {
     **{REASON_NO_GRIP + i: f"finger_{i + 1}_no_grip" for i in range(hg.NUM_FINGERS)},
 }
 
-# Reference codes of ΔX (eq. 5).
-REF_NONE, REF_PICK, REF_PLACE, REF_CURRENT, REF_MARK, REF_PLACE_BY_MARK = 0, 1, 2, 3, 4, 5
-REF_PICK_VIEW, REF_PICK_BY_VIEW = 6, 7
+
+class Reference(enum.IntEnum):
+    """What ΔX of eq. (5) aims at: the phase's ``reference``, the member named by it upper-cased
+    (``phases.REFERENCES``). An ``int`` so that the tick compares it at an int's cost."""
+
+    NONE = 0
+    PICK = 1
+    PLACE = 2
+    CURRENT = 3
+    MARK = 4
+    PLACE_BY_MARK = 5
+    PICK_VIEW = 6
+    PICK_BY_VIEW = 7
+
+
 #: offset_frame codes.
 OFFSET_REFERENCE, OFFSET_PART, OFFSET_WORLD = 0, 1, 2
-_REF_CODES = {
-    "none": REF_NONE,
-    "pick": REF_PICK,
-    "place": REF_PLACE,
-    "current": REF_CURRENT,
-    "mark": REF_MARK,
-    "place_by_mark": REF_PLACE_BY_MARK,
-    "pick_view": REF_PICK_VIEW,
-    "pick_by_view": REF_PICK_BY_VIEW,
-}
-# Frames of r_d.
-RD_WORLD, RD_TARGET, RD_PICK, RD_PLACE = 0, 1, 2, 3
-_RD_CODES = {"world": RD_WORLD, "target": RD_TARGET, "pick": RD_PICK, "place": RD_PLACE}
+
+
+class RdFrame(enum.IntEnum):
+    """The axes r_d is given in: the phase's ``r_d_frame`` upper-cased (``phases.R_D_FRAMES``);
+    WORLD is 0, so ``if p.r_d_frame`` asks whether r_d needs turning."""
+
+    WORLD = 0
+    TARGET = 1
+    PICK = 2
+    PLACE = 3
+
+
 # Tool point kinds.
 TOOL_PALM, TOOL_CUP, TOOL_PINCH, TOOL_CAMERA = 0, 1, 2, 3
 # Finishing rules of the goal judgement.
@@ -148,8 +160,8 @@ class PhaseParameters:
     r_d: np.ndarray
     q_d: np.ndarray
     q_d_current: bool
-    #: The frame r_d is given in (RD_*): its rotation is latched at phase entry.
-    r_d_frame: int
+    #: The frame r_d is given in: its rotation is latched at phase entry.
+    r_d_frame: RdFrame
     #: f_hnd is reported relative to its value at phase entry.
     f_hnd_tare: bool
     #: f_hnd includes the cups' tilt term (phases.py, ``f_hnd_tilt``).
@@ -164,7 +176,7 @@ class PhaseParameters:
     i_VFB: float
     K_cam: np.ndarray
     f_fng_ref: np.ndarray
-    reference: int
+    reference: Reference
     #: X_RT* = the phase's offset: the target tool frame T* in the reference frame R (or, with
     #: offset_in_part, the offset applied in the given part frame before the grasp frame).
     X_RT: RigidTransform
@@ -250,7 +262,7 @@ class PhaseParameters:
             r_d=np.array(phase.r_d, dtype=float),
             q_d=np.array(phase.q_d if phase.q_d is not None else [0.0] * 6, dtype=float),
             q_d_current=phase.q_d is None,
-            r_d_frame=_RD_CODES[phase.r_d_frame],
+            r_d_frame=RdFrame[phase.r_d_frame.upper()],
             f_hnd_tare=bool(phase.f_hnd_tare),
             f_hnd_tilt=bool(phase.f_hnd_tilt),
             eps_arm=float(phase.eps_arm),
@@ -263,7 +275,7 @@ class PhaseParameters:
             i_VFB=float(phase.i_VFB),
             K_cam=np.array(phase.K_cam, dtype=float),
             f_fng_ref=np.array(phase.f_fng_ref, dtype=float),
-            reference=_REF_CODES[phase.reference],
+            reference=Reference[phase.reference.upper()],
             X_RT=_pose6(phase.offset),
             X_mark_offset=_pose6(phase.mark_offset),
             X_view_offset=_pose6(phase.view_offset),
@@ -328,9 +340,9 @@ class PhaseParameters:
             k_ff=zero6,
             i_VFB=0.0,
             camera_enable=np.zeros(1),
-            reference=REF_NONE,
+            reference=Reference.NONE,
             q_d_current=True,
-            r_d_frame=RD_WORLD,
+            r_d_frame=RdFrame.WORLD,
             f_hnd_tare=False,
             use_fh=False,
             use_xa=False,
