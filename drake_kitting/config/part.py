@@ -89,11 +89,12 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.geometry import Box, Capsule, Cylinder, Mesh, Sphere
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.tree import CalcSpatialInertia, RotationalInertia, SpatialInertia
 
 from drake_kitting import paths
 from drake_kitting.config.loading import load_yaml_dataclass, num, required, vec
+from drake_kitting.config.pose import pose6
 from drake_kitting.errors import InputError
 
 GRASP_METHODS = ("large_suction", "small_suction", "pinch_2", "pinch_3")
@@ -303,8 +304,8 @@ def validate_part(spec: PartSpec, file: str | Path | None = None) -> PartSpec:
 
 
 def _pose(prim: Primitive) -> RigidTransform:
-    p = np.asarray(prim.pose, dtype=float)
-    return RigidTransform(RollPitchYaw(np.radians(p[3:6])), p[0:3])
+    """The primitive's pose in the part frame."""
+    return pose6(prim.pose)
 
 
 def _mesh_scale(prim: Primitive) -> np.ndarray:

@@ -12,20 +12,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
 
 from drake_kitting.config.faults import FaultSpec
 from drake_kitting.config.loading import from_data, load_yaml_dataclass, num, vec
+from drake_kitting.config.pose import pose6 as pose6  # re-exported: kitting reads it from here
 from drake_kitting.paths import SCENARIOS_DIR
 
 #: Home: palm 250 mm above the table between the pick and place areas, approach axis down.
 UR5E_HOME = [2.872, -1.458, 2.008, -2.121, -1.571, -1.841]
-
-
-def pose6(values) -> RigidTransform:
-    """``[x, y, z, roll_deg, pitch_deg, yaw_deg]`` → RigidTransform."""
-    v = np.asarray(values, dtype=float)
-    return RigidTransform(RollPitchYaw(np.radians(v[3:6])), v[0:3])
 
 
 @dataclass

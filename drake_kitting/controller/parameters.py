@@ -16,10 +16,11 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform
 
 from drake_kitting.config.loading import num, vec
 from drake_kitting.config.phases import CAMERA_FEATURES, Phase, Task
+from drake_kitting.config.pose import pose6
 from drake_kitting.robot import hand_geometry as hg
 
 # Goal judgement's status codes (``status`` port, entry 0).
@@ -140,11 +141,6 @@ def _rows(K: np.ndarray) -> tuple[tuple, tuple]:
         elif terms:
             rows.append((i, terms))
     return tuple(single), tuple(rows)
-
-
-def _pose6(values) -> RigidTransform:
-    v = np.asarray(values, dtype=float)
-    return RigidTransform(RollPitchYaw(np.radians(v[3:6])), v[0:3])
 
 
 @dataclass(eq=False)
@@ -276,9 +272,9 @@ class PhaseParameters:
             K_cam=np.array(phase.K_cam, dtype=float),
             f_fng_ref=np.array(phase.f_fng_ref, dtype=float),
             reference=Reference[phase.reference.upper()],
-            X_RT=_pose6(phase.offset),
-            X_mark_offset=_pose6(phase.mark_offset),
-            X_view_offset=_pose6(phase.view_offset),
+            X_RT=pose6(phase.offset),
+            X_mark_offset=pose6(phase.mark_offset),
+            X_view_offset=pose6(phase.view_offset),
             mark_grasp_yaw=bool(phase.mark_grasp_yaw),
             level=bool(phase.level),
             grip_sides=tuple(tuple(f - 1 for f in side) for side in phase.grip_sides if side),
