@@ -11,18 +11,12 @@ import time
 
 import cv2
 import numpy as np
-from pydrake.geometry import (
-    ClippingRange,
-    ColorRenderCamera,
-    Meshcat,
-    RenderCameraCore,
-)
+from pydrake.geometry import ColorRenderCamera, Meshcat
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.sensors import CameraInfo
 
 from drake_kitting.bench.station import DURATION, scripted_pick
-from drake_kitting.config.scenario import load_scenario
-from drake_kitting.station.camera import RENDERER
+from drake_kitting.config.scenario import CameraConfig, load_scenario
+from drake_kitting.station.camera import render_camera_core
 
 
 def look_at(eye, target) -> RigidTransform:
@@ -38,11 +32,8 @@ def look_at(eye, target) -> RigidTransform:
 def render_overview(rig, path: str, width: int = 800, height: int = 600) -> None:
     """Render the scene from a fixed viewpoint into a PNG file."""
     sg = rig.station.render_scene_graph
-    core = RenderCameraCore(
-        RENDERER,
-        CameraInfo(width, height, np.radians(50.0)),
-        ClippingRange(0.05, 5.0),
-        RigidTransform(),
+    core = render_camera_core(
+        CameraConfig(width=width, height=height, fov_y_deg=50.0, near=0.05, far=5.0)
     )
     X_WC = look_at(eye=[1.25, -0.75, 0.75], target=[0.45, 0.0, 0.05])
     query = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(rig.context))

@@ -21,7 +21,8 @@ import numpy as np
 
 from drake_kitting.station.vision import FeatureSpec, extract_features
 
-FOV_Y = math.radians(75.0)
+FOV_Y_DEG = 75.0
+FOV_Y = math.radians(FOV_Y_DEG)
 DEPTH = 0.1  # m, camera to the fixture top
 MARK_RADIUS = 0.010  # m
 PART_SIZE = (0.030, 0.012)  # m
@@ -94,25 +95,17 @@ def synthetic_frame(width: int = 320, height: int = 240, seed: int = 0) -> np.nd
 
 def rendered_frames(sizes=((320, 240), (640, 480))) -> dict:
     """The same kind of scene rendered by Drake (RenderEngineVtk), one RGBA frame per size."""
-    from pydrake.geometry import (
-        Box,
-        ClippingRange,
-        ColorRenderCamera,
-        Cylinder,
-        DepthRange,
-        DepthRenderCamera,
-        MakeRenderEngineVtk,
-        RenderCameraCore,
-        RenderEngineVtkParams,
-    )
+    from pydrake.geometry import Box, Cylinder
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.sensors import CameraInfo, RgbdSensor
+
+    from drake_kitting.config.scenario import CameraConfig
+    from drake_kitting.station.camera import add_renderer, make_rgbd_sensor
 
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.001)
-    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    add_renderer(scene_graph)
     world = plant.world_body()
     rgba = lambda *c: np.array([*c, 1.0])  # noqa: E731
     plant.RegisterVisualGeometry(
@@ -143,17 +136,8 @@ def rendered_frames(sizes=((320, 240), (640, 480))) -> dict:
     X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, DEPTH + 0.001])
     sensors = {}
     for w, h in sizes:
-        core = RenderCameraCore(
-            "vtk", CameraInfo(w, h, FOV_Y), ClippingRange(0.01, 2.0), RigidTransform()
-        )
-        sensor = builder.AddSystem(
-            RgbdSensor(
-                scene_graph.world_frame_id(),
-                X_WC,
-                ColorRenderCamera(core, False),
-                DepthRenderCamera(core, DepthRange(0.01, 2.0)),
-            )
-        )
+        config = CameraConfig(width=w, height=h, fov_y_deg=FOV_Y_DEG, near=0.01, far=2.0)
+        sensor = builder.AddSystem(make_rgbd_sensor(scene_graph.world_frame_id(), X_WC, config))
         builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
         sensors[(w, h)] = sensor
     diagram = builder.Build()

@@ -26,27 +26,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.geometry import (
-    ClippingRange,
-    ColorRenderCamera,
-    DepthRange,
-    DepthRenderCamera,
-    MakeRenderEngineVtk,
-    RenderCameraCore,
-    RenderEngineVtkParams,
-)
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.sensors import RgbdSensor
 
 from drake_kitting.config.part import PartSpec, grasp_pose_in_part
 from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package
-from drake_kitting.station.camera import camera_info
+from drake_kitting.station.camera import add_renderer, camera_info, make_rgbd_sensor
 from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_half_pi
 
 #: Camera height above the feature while teaching [m].
@@ -56,7 +46,6 @@ TEACH_HEIGHT = 0.10
 CENTRED_PX = 0.25
 #: Sub-pixel shifts [px] (each axis; their grid) over which the taught centroid is averaged.
 DEALIAS_PX = (-0.375, -0.125, 0.125, 0.375)
-_RENDERER = "teach_vtk"
 _CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
 
 
@@ -111,21 +100,10 @@ class _Scene:
         (instance,) = parser.AddModelsFromString(sdf, "sdf")
         self.body = plant.get_body(plant.GetBodyIndices(instance)[0])
         plant.Finalize()
-        scene_graph.AddRenderer(_RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
-        core = RenderCameraCore(
-            _RENDERER,
-            camera_info(camera),
-            ClippingRange(camera.near, camera.far),
-            RigidTransform(),
-        )
+        add_renderer(scene_graph)
         self.X_WC = RigidTransform(R, [0.0, 0.0, z_camera])
         self.sensor = builder.AddSystem(
-            RgbdSensor(
-                scene_graph.world_frame_id(),
-                self.X_WC,
-                ColorRenderCamera(core, False),
-                DepthRenderCamera(core, DepthRange(camera.near, camera.far)),
-            )
+            make_rgbd_sensor(scene_graph.world_frame_id(), self.X_WC, camera)
         )
         builder.Connect(scene_graph.get_query_output_port(), self.sensor.query_object_input_port())
         self.plant = plant

@@ -45,6 +45,30 @@ def camera_info(config: CameraConfig) -> CameraInfo:
     return CameraInfo(config.width, config.height, np.radians(config.fov_y_deg))
 
 
+def add_renderer(scene_graph: SceneGraph) -> None:
+    """Register the cameras' renderer on ``scene_graph``: VTK with its defaults, as RENDERER."""
+    scene_graph.AddRenderer(RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
+
+
+def render_camera_core(config: CameraConfig) -> RenderCameraCore:
+    """RENDERER with ``config``'s intrinsics and clipping range (sensor = camera frame)."""
+    return RenderCameraCore(
+        RENDERER, camera_info(config), ClippingRange(config.near, config.far), RigidTransform()
+    )
+
+
+def make_rgbd_sensor(parent_id, X_PC: RigidTransform, config: CameraConfig) -> RgbdSensor:
+    """An RgbdSensor at ``X_PC`` in the geometry frame ``parent_id``, rendered by RENDERER with
+    ``config``'s intrinsics: the palm camera, and the teaching and benchmark scenes' cameras."""
+    core = render_camera_core(config)
+    return RgbdSensor(
+        parent_id,
+        X_PC,
+        ColorRenderCamera(core, False),
+        DepthRenderCamera(core, DepthRange(config.near, config.far)),
+    )
+
+
 class _MirrorPoses(LeafSystem):
     """Plant body poses → the frame poses of the render SceneGraph's mirrored bodies."""
 
@@ -72,7 +96,7 @@ def add_render_scene_graph(builder, plant, scene_graph) -> tuple[SceneGraph, dic
     """
     render_sg = builder.AddSystem(SceneGraph())
     render_sg.set_name("render_scene_graph")
-    render_sg.AddRenderer(RENDERER, MakeRenderEngineVtk(RenderEngineVtkParams()))
+    add_renderer(render_sg)
     source = render_sg.RegisterSource("plant_mirror")
     inspector = scene_graph.model_inspector()
     world = plant.world_body().index()
@@ -109,14 +133,8 @@ def add_palm_camera(builder, plant, scene_graph, config: CameraConfig):
     """
     render_sg, frame_of = add_render_scene_graph(builder, plant, scene_graph)
     frame = plant.GetFrameByName("palm_camera", plant.GetModelInstanceByName("hand"))
-    core = RenderCameraCore(
-        RENDERER, camera_info(config), ClippingRange(config.near, config.far), RigidTransform()
-    )
-    sensor = RgbdSensor(
-        frame_of[frame.body().index()],
-        frame.GetFixedPoseInBodyFrame(),
-        ColorRenderCamera(core, False),
-        DepthRenderCamera(core, DepthRange(config.near, config.far)),
+    sensor = make_rgbd_sensor(
+        frame_of[frame.body().index()], frame.GetFixedPoseInBodyFrame(), config
     )
     sensor.set_name("palm_camera")
     builder.AddSystem(sensor)
