@@ -377,14 +377,16 @@ class Abstraction(LeafSystem):
             discrete_state.get_mutable_value(self._s_vfb)[:] = d.delta_x
 
     def _compute(self, context, value) -> None:
-        # Plain floats throughout (NumPy's per-call overhead dominates on 3-6 vectors); each
-        # input port is evaluated once; the bus's vectors are written at the end, at once.
+        """This tick's bus: the kinematics, f_hnd (eq. 6), the phase-entry record, Δx (eq. 5),
+        Δf_fng (eq. 7), f_fng, |v_arm|, |q̇_act| and the cups' seal.
+
+        Plain floats throughout (NumPy's per-call overhead dominates on 3-6 vectors); each
+        input port is evaluated once; the bus's vectors are written at the end, at once."""
         d = value.get_mutable_value()
         p = self._eval_params(context).get_value()
         d.params = p
-        model, fk = self._model, d.fingers
-
         # Kinematics: the palm by FK, the fingers in closed form, the phase's tool point.
+        model, fk = self._model, d.fingers
         model.set_arm_positions(self._eval_arm_q(context))
         M = model.palm_pose_matrix()
         d.X_WP_matrix = M
@@ -411,31 +413,12 @@ class Abstraction(LeafSystem):
             m1[3] + (r1[0] * px + r1[1] * py + r1[2] * pz),
             m2[3] + (r2[0] * px + r2[1] * py + r2[2] * pz),
         )
-
         # Pads: readings per cup (cups per finger: large = tip side, small = root side).
         pads = self._eval_pads(context).tolist()
-        t0, r0_, t1, r1_, t2, r2_ = pads[0::3]  # push-in: (tip side, root side) per finger
-        per_finger = (t0 + r0_, t1 + r1_, t2 + r2_)
-        # f_hnd, eq. (6): ave over the pads of k_p n_i p_i, n = -x_F (into the pad); plus our
-        # tangential extension from the cups' tilts (k_tilt = 0: eq. (6) exactly).
-        k = self._k_p_mean
-        nx, ny, nz = fk.pad_force_direction(per_finger)
-        kt = self._k_t_mean
-        if kt and p.f_hnd_tilt:
-            x0, x1, x2, x3, x4, x5 = pads[1::3]
-            y0, y1, y2, y3, y4, y5 = pads[2::3]
-            ax, ay, az = fk.pad_tangential_direction(
-                (x0 + x1, x2 + x3, x4 + x5), (y0 + y1, y2 + y3, y4 + y5)
-            )  # per finger: the sums of its cups' tilts
-            fx, fy, fz = k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az
-        else:
-            fx, fy, fz = k * nx, k * ny, k * nz
-        f_W = (
-            r0[0] * fx + r0[1] * fy + r0[2] * fz,
-            r1[0] * fx + r1[1] * fy + r1[2] * fz,
-            r2[0] * fx + r2[1] * fy + r2[2] * fz,
-        )
-
+        push = pads[0::3]  # push-in: (tip side, root side) per finger
+        t0, r0, t1, r1, t2, r2 = push
+        f_fng = (t0 + r0, t1 + r1, t2 + r2)  # f_fng_i: finger i's pad push-in
+        f_W = self._f_hnd_world(p, fk, R, f_fng, pads)
         # The record of phase entry: latched in the state, or made now at the entry tick.
         entry = context.get_discrete_state(self._s_entry).value()
         e = entry.tolist()
@@ -451,8 +434,50 @@ class Abstraction(LeafSystem):
             f_hnd = (*f_W, 0.0, 0.0, 0.0)
         if p.r_d_frame:
             d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
+        delta_x, pose_error, camera_valid = self._delta_x(context, p, e, R, p_WT)
+        delta_f_fng = self._delta_f_fng(context, p, fk, push)
+        # |v_arm| from the arm Jacobian at the tool point; |q̇_act|.
+        J = model.point_jacobian(d.p_PT, out=d.jacobian)
+        vx, vy, vz, wx, wy, wz = J.dot(self._eval_arm_v(context)).tolist()
+        v_arm = math.sqrt(vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz))
+        u0, u1, u2, u3, u4, u5 = self._eval_finger_v(context).tolist()
+        qdot_norm = (abs(u0) + abs(u1) + abs(u2) + abs(u3) + abs(u4) + abs(u5)) * (1.0 / _NJ)
+        if p.use_vacuum:
+            vacuum = self._vacuum
+            sealed = [1.0 if v >= vacuum else 0.0 for v in self._eval_pressure(context).tolist()]
+        else:
+            sealed = _ZERO_CUPS
+        # The bus's vectors (layout: _BUS_LAYOUT).
+        d._buf[:] = [
+            *delta_x, *pose_error, *f_hnd, *delta_f_fng, *f_fng, v_arm, qdot_norm, *sealed,
+            camera_valid, *p_WT,
+        ]  # fmt: skip
 
-        # Δx, eq. (5).
+    def _f_hnd_world(self, p, fk, R, f_fng, pads) -> tuple:
+        """f_hnd, eq. (6), in world before the tare: ave over the pads of k_p n_i p_i, n = -x_F
+        (into the pad); plus our tangential extension from the cups' tilts (k_tilt = 0: eq. (6)
+        exactly). ``f_fng``: the push-in per finger; ``pads``: all the readings."""
+        k = self._k_p_mean
+        nx, ny, nz = fk.pad_force_direction(f_fng)
+        kt = self._k_t_mean
+        if kt and p.f_hnd_tilt:
+            x0, x1, x2, x3, x4, x5 = pads[1::3]
+            y0, y1, y2, y3, y4, y5 = pads[2::3]
+            ax, ay, az = fk.pad_tangential_direction(
+                (x0 + x1, x2 + x3, x4 + x5), (y0 + y1, y2 + y3, y4 + y5)
+            )  # per finger: the sums of its cups' tilts
+            fx, fy, fz = k * nx + kt * ax, k * ny + kt * ay, k * nz + kt * az
+        else:
+            fx, fy, fz = k * nx, k * ny, k * nz
+        r0, r1, r2 = R
+        return (
+            r0[0] * fx + r0[1] * fy + r0[2] * fz,
+            r1[0] * fx + r1[1] * fy + r1[2] * fz,
+            r2[0] * fx + r2[1] * fy + r2[2] * fz,
+        )
+
+    def _delta_x(self, context, p, e, R, p_WT) -> tuple:
+        """Δx, eq. (5): (Δx, ΔX, camera_valid), ΔX from the entry record ``e``'s target."""
         if p.reference == _NO_REFERENCE:
             pose_error = _ZERO6
         else:
@@ -471,31 +496,19 @@ class Abstraction(LeafSystem):
             delta_x = ((1.0 - p.i_VFB) * np.array(pose_error) + p.i_VFB * dcam).tolist()
         else:
             delta_x = pose_error
+        return delta_x, pose_error, camera_valid
 
-        # Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, in phases that use it.
-        gate = self._k_hnd * abs((t0 + t1 + t2) - (r0_ + r1_ + r2_)) / _NF
-        if gate > 0.0 and p.use_hand_integrals:
+    def _delta_f_fng(self, context, p, fk, push) -> tuple:
+        """Δf_fng, eq. (7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, in phases that use it.
+        ``push``: the cups' push-in, (tip side, root side) per finger."""
+        if not p.use_hand_integrals:
+            return _ZERO3
+        t0, r0, t1, r1, t2, r2 = push
+        gate = self._k_hnd * abs((t0 + t1 + t2) - (r0 + r1 + r2)) / _NF
+        if gate > 0.0:
             h0, h1, h2 = fk.h_dot_tip_error(self._eval_q_cmd(context).tolist())
-            delta_f_fng = (gate * h0, gate * h1, gate * h2)
-        else:
-            delta_f_fng = _ZERO3
-
-        # |v_arm| from the arm Jacobian at the tool point; |q̇_act|.
-        J = model.point_jacobian(d.p_PT, out=d.jacobian)
-        vx, vy, vz, wx, wy, wz = J.dot(self._eval_arm_v(context)).tolist()
-        v_arm = math.sqrt(vx * vx + vy * vy + vz * vz + self._rho2 * (wx * wx + wy * wy + wz * wz))
-        u0, u1, u2, u3, u4, u5 = self._eval_finger_v(context).tolist()
-        qdot_norm = (abs(u0) + abs(u1) + abs(u2) + abs(u3) + abs(u4) + abs(u5)) * (1.0 / _NJ)
-        if p.use_vacuum:
-            vacuum = self._vacuum
-            sealed = [1.0 if v >= vacuum else 0.0 for v in self._eval_pressure(context).tolist()]
-        else:
-            sealed = _ZERO_CUPS
-        # The bus's vectors (layout: _BUS_LAYOUT); f_fng_i: finger i's pad push-in.
-        d._buf[:] = [
-            *delta_x, *pose_error, *f_hnd, *delta_f_fng, *per_finger, v_arm, qdot_norm, *sealed,
-            camera_valid, *p_WT,
-        ]  # fmt: skip
+            return (gate * h0, gate * h1, gate * h2)
+        return _ZERO3
 
     def _entry_record(self, context, p, d, f_W) -> np.ndarray:
         """The phase-entry record (see :data:`ENTRY_SIZE`), read from the inputs now."""
