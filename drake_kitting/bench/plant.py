@@ -186,6 +186,11 @@ LEVERS = {
     "time_step 2 ms": {"time_step": 0.002},
     "time_step 2 ms, live output ports": {"time_step": 0.002, "sampled_output_ports": False},
     "lock idle joints": {"lock_idle_joints": True},
+    "all three: 2 ms, live ports, idle locks": {
+        "time_step": 0.002,
+        "sampled_output_ports": False,
+        "lock_idle_joints": True,
+    },
 }
 #: The other SAP-family approximations (``--approximations``).
 APPROXIMATIONS = {
