@@ -15,8 +15,8 @@
 #   * k_ff on a flex joint is negative: the finger closes while its pad force is below
 #     f_fng_ref and opens while above (eq. 4 with a set-point, see hand_command_generator.py).
 #
-# FIRST VERSION, NOT TUNED: the structure of the four grasp methods' tasks with plausible
-# values. Cycle time and accuracy tuning belong to the kitting task issue.
+# A comment says what a value does and why; the measurements behind the tuned values are in
+# docs/design_notes.md ("The phase library's values"), by phase.
 
 defaults:
   eps_arm: 0.004
@@ -71,8 +71,8 @@ phases:
     K_fh: [0, 0, 0.24, 0, 0, 0]
     K_xa: [10, 10, 0, 16, 16, 16]
     suction: [finger_3_cup_small]
-    # 0.08 m/s (the large cup's 0.15 twisted the 1 cm part 0.33-0.7 deg as the cup struck it,
-    # 10 mm off its centre of mass; 0.08: 0.18 deg).
+    # 0.08 m/s, slower than the large cup: struck 10 mm off its centre of mass, the 1 cm part
+    # twists in the cup (docs/design_notes.md).
     r_d: [0, 0, -0.08, 0, 0, 0]
 
   suck_large_cup: &suck
@@ -112,8 +112,8 @@ phases:
     tool_point: finger_3_cup_small
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
-    # A gentle start: lifted at once to 0.6 m/s the part turned 1.1 deg about the cup (in-hand
-    # yaw no sensor sees); 0.3 m/s after a 2 m/s² ramp leaves 0.45 deg.
+    # A gentle start: lifted at full speed the part turns about the cup, a yaw no sensor sees
+    # (docs/design_notes.md).
     a_max: 2.0
     v_max: 0.3
 
@@ -165,32 +165,16 @@ phases:
     reference: place
     tool_point: finger_3_cup_large
     r_d_frame: place
-    # A light press (2 mm/s against K_fh 0.05) and a firm push (0.04 against 0.5): pressed at
-    # 5 mm/s and pushed against 0.8 the case stalled on the floor's friction up to 1.4 mm short
-    # of a wall (Experiment 2, 5 seeds: 0.6-1.4 mm before, 0.14-0.18 mm after).
-    # Faster towards -y (0.08 against 0.4: the y push stops at a tared f_hnd y of 0.2, x at 0.08).
-    # With the first version's 12 mm walls a wall's push on the case barely tilted the cup, the
-    # arm drove on at the -x wall and the cup slipped on the case top towards the arm's travel;
-    # 0.06 (not 0.04) turned that slip towards -y (Monte Carlo seed 0: 30/30, was 8/10 over
-    # 0-9). On the 6 mm walls (lowered for the pinch parts) the -x wall's push does tilt the
-    # cup: f_hnd x settles near 0.08 and the x drive stops, no slip, so the case is dragged along
-    # the -x wall by the cup's tilt alone. That drag (floor and wall friction) reads f_hnd y
-    # 0.10-0.13, close to 0.06's stop at 0.15: the arm slowed below eps_arm while the case was
-    # still sliding (seed 0 draw 29: 10 mm short of the -y wall; draws 10, 16, 24, 29 not
-    # seated, 2.2-9.3 mm: 26/30). At 0.08 that drag leaves 25-40 mm/s and the case reaches the
-    # wall: seed 0 30/30 (error p95 0.60 mm, max 0.81), seed 1 20/20 (0.67, 0.78 mm).
+    # A light press, a firm push, faster towards -y (the push stops at f_hnd = r_d / K_fh: x 0.08,
+    # y 0.2): else the case stalls on the floor's friction short of a wall (docs/design_notes.md).
     r_d: [-0.04, -0.08, -0.002, 0, 0, 0]
     K_xa: [0, 0, 0, 8, 8, 8]
     K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
-    # 16 mm/s (12 before): in the corner the x reading can saturate at 0.05-0.06, short of the
-    # 0.08 that stops the x drive (the cup slips on the case top), and the arm crept on at
-    # 9-19 mm/s, about 12, for up to 0.8 s (seed 0 draw 37: slide 1.51 s, cycle 4.20 s; draws
-    # 0-59 cycle p95 3.69 s). The case is dragged along a wall at 25-40 mm/s, well above 16.
-    # Seed 0 draws 0-59: 60/60, error p50/p95/max 0.24/0.60/0.72 mm (0.36/0.73/0.91 at 12),
-    # cycle 3.33/3.54/3.65 s; seed 1 draws 0-19: 20/20, 0.36/0.75/0.78 mm, 3.33/3.55/3.56 s.
+    # 16 mm/s: above the cup's creep on the case top in the corner (~12), below the 25-40 mm/s
+    # of the case dragged along a wall (docs/design_notes.md).
     eps_arm: 0.016
     settle_time: 0.04
     min_duration: 0.15
@@ -226,9 +210,8 @@ phases:
   view_part_small_cup:
     description: the palm camera 100 mm above the part's taught feature, finger 3's cups down
     reference: pick_view
-    # Turned -15 deg about the optical axis (not +15: 0.2 s more turning from the start pose): the 1 cm bar then never lies along the pixel rows
-    # (aligned, its binary image's angle moved in ~1 deg steps and the alignment stopped up to
-    # 0.6 deg off). The part is taught in this view (kitting/teach.py, view_yaw).
+    # Turned -15 deg about the optical axis: the 1 cm bar never lies along the pixel rows. The
+    # part is taught in this view (kitting/teach.py, view_yaw; docs/design_notes.md).
     offset: [0, 0, -0.1, 0, 0, -15]
     tool_point: camera
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
@@ -251,8 +234,7 @@ phases:
     offset: [0, 0, -0.1, 0, 0, 0]
     tool_point: camera
     q_d: [1.0472, -0.8727, 1.0472, -0.8727, 0, -0.8727]
-    # K_xa 30 with a braking limit: the last 50 mm take 0.12 s instead of K_xa 15's 0.24 s
-    # (its exponential tail; at d_max the two meet where the deceleration is 2 d_max).
+    # K_xa 30 with a braking limit (d_max): a shorter tail than K_xa 15's (docs/design_notes.md).
     K_xa: [30, 30, 30, 10, 10, 10]
     eps_arm: 0.02
     v_max: 1.5
@@ -344,7 +326,7 @@ phases:
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     # Straight above in world: a tilt in the given place pose must not move the stand-off
-    # sideways (a 1.5 deg roll error moved a 15 mm stand-off 0.4 mm in the part frame).
+    # sideways (docs/design_notes.md).
     offset_frame: world
     offset: [0, 0, 0.008, 0, 0, 0]
     tool_point: finger_3_cup_small
@@ -364,8 +346,8 @@ phases:
     tool_point: finger_3_cup_small
     r_d: [0, 0, -0.1, 0, 0, 0]
     K_xa: [12, 12, 0, 8, 8, 8]
-    # Half the press of the first version (0.3): pressed harder, the off-centre part rests
-    # tilted under the cup and, let go, flattens and slides 0.7 mm.
+    # A light press (f = r_d / K_fh): pressed harder, the off-centre part rests tilted under the
+    # cup and slides as it flattens when let go (docs/design_notes.md).
     K_fh: [0, 0, 0.6, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_small]
@@ -404,7 +386,7 @@ phases:
     view_offset: [0, 0, -0.1, 0, 0, 0]
     offset: [0, 0, 0.002, 0, 0, 0]
     offset_frame: world
-    # K_xa 30 with d_max 5: the last 20 mm in 0.18 s rather than K_xa 20's 0.23 s.
+    # K_xa 30 with d_max 5: a shorter tail than K_xa 20's (docs/design_notes.md).
     K_xa: [30, 30, 30, 10, 10, 10]
     d_max: 5.0
   close_pinch_3: &close_pinch
@@ -415,19 +397,16 @@ phases:
     # Flex 0 (fingers straight down) is just beyond contact for every part (a 70 mm edge at
     # -31 deg, 30 mm at -11 deg): eq. (4)'s force integral only has to cancel the ramp's overshoot.
     q_d: [1.0472, 0, 1.0472, 0, 0, 0]
-    # The lips, not the fingertips, carry the part: hold the pinch centre (lips at the measured
-    # flex) where it was. is_hv = 1 (the arm following the tips) lifts the lips ~7 mm while
-    # closing from -42 deg and levers the board out of plane.
+    # The lips, not the fingertips, carry the part: hold the pinch centre where it was (is_hv 1,
+    # following the tips, lifts the lips and levers the part out of plane; docs/design_notes.md).
     K_xa: [10, 10, 30, 8, 8, 8]
     is_hv: 0
     k_fd: [0, 0.5, 0, 0.5, 0, 0.5]
     k_ff: [0, -3000, 0, -3000, 0, -3000]
     # Fingers 1 and 2 side by side oppose finger 3: each carries half of finger 3's force.
     f_fng_ref: [0.00075, 0.00075, 0.0015]
-    # The squeeze and the 1-2 share regulated, not the balance between the sides: with the pads'
-    # readings 30 % off scale the set-points cannot all be met on a rigid part, and per finger
-    # the grip drifted towards the weaker-reading side (PCB Monte Carlo: closes of 1-2 s, boards
-    # dropped or tipped in the lift, 23/100).
+    # The squeeze and the 1-2 share regulated, not the balance between the sides (the part's):
+    # off-scale pads cannot all meet their set-points on a rigid part (docs/design_notes.md).
     grip_sides: [[1, 2], [3]]
     qdot_max: 3.0
     min_duration: 0.1
@@ -456,10 +435,8 @@ phases:
     description: over the given seat, 14 mm off the guide's walls, 10 mm above
     reference: place
     offset_frame: part
-    # 14 mm: a -10 mm place error, 1.5 deg of yaw over a 70 mm part (0.9 mm) and the grasp's
-    # offset still leave the part clear of the walls. (The pads, 5-6 mm beyond the part's edges,
-    # are clear of the 6 mm walls when the part's bottom is above them.) Each mm is 20 ms of
-    # the slides below.
+    # 14 mm off the walls: clear of them after the given place and yaw errors and the grasp's
+    # offset; each mm costs the slides below 20 ms (docs/design_notes.md).
     offset: [0.014, 0.014, 0.010, 0, 0, 0]
     # K_xa 30: the transfer's tail, as view_part_pinch_3; the braking is d_max's.
     K_xa: [30, 30, 30, 10, 10, 10]
@@ -472,10 +449,8 @@ phases:
     description: lower the held part until it rests on the seat's bottom
     reference: place
     offset_frame: part
-    # Aim 6.5 mm below the given seat height: the part's touch-down (f_hnd up) stops the
-    # descent, where K_fh f = K_xa Δx (f_hnd z 0.2-0.5). 3 mm below, a seat up to 3 mm lower than
-    # given was never reached: the slide then ran 3-4 mm above the seat's bottom, the 6 mm
-    # wall caught the part's lower edge and tipped it 5 deg (PCB Monte Carlo, 3 of 30).
+    # Aim 6.5 mm below the given seat: the touch-down (f_hnd up) stops the descent where
+    # K_fh f = K_xa Δx, and a seat lower than given is still reached (docs/design_notes.md).
     offset: [0.014, 0.014, -0.0065, 0, 0, 0]
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
@@ -490,31 +465,21 @@ phases:
     <<: *guide_bottom_pinch
     description: lower the held part until it rests on the seat's bottom, sensed by the pads'
       push-in only
-    # Push-in only (eq. (6) exactly; task pinch_3_wall_by_wall): holding the PCB, fingers 1 and
-    # 2's cups may be tilted +10 to +30 mrad; as the seat pushes the board up they tilt on to
-    # their 0.35 rad limit, and the tilt term read the touch-down as a push down (f_hnd z -0.5
-    # to -1.3): the arm pressed on, squeezed the board sideways in the pads and yielded 8-15 mm
-    # back up on the offset that stayed (Monte Carlo: 10 of 100, the slides then passed over
-    # the walls; 0 of 100 on push-in). The heavy Experiment-1 parts need the tilt term here
-    # (on push-in alone all 15 landed 3.6-5.6 mm, 2-5 deg off).
+    # Push-in only (eq. (6) exactly; task pinch_3_wall_by_wall): the tilt term reads the PCB's
+    # touch-down as a push down; the heavy parts need it (docs/design_notes.md).
     f_hnd_tilt: false
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
     description: push towards the guide's corner, 1 mm over the seat's bottom, until it stops
     reference: current
-    # 2 mm back down from rise_off_guide_bottom_pinch_3's 3 mm: 1 mm over the floor, the part
-    # cannot pivot in the pads on its bottom edge when the wall across the pinch axis stops it
-    # (the pads do not sense that wall: its push is a twist about their normals). Measured on
-    # the thin steel plate: slid 3 mm up, it pivoted 12 deg while the arm pushed on and landed
-    # 1.0-1.1 mm off the wall (2/5); 1 mm up: 0.28-0.55 mm (5/5).
+    # 2 mm back down from rise_off_guide_bottom_pinch_3's 3 mm: 1 mm over the floor the part
+    # cannot pivot in the pads against the wall across the pinch axis (docs/design_notes.md).
     offset: [0, 0, 0.002, 0, 0, 0]
     r_d_frame: place
     r_d: [-0.05, -0.05, 0, 0, 0, 0]
     K_xa: [0, 0, 10, 8, 8, 8]
     # K_fh f = r_d at about 0.2 N of tared f_hnd (a light part pressed on a wall reads little);
-    # v_max bounds the rebound from the contact transient (f_hnd briefly reads newtons). 0.5
-    # (0.1 N) chattered at ~20 Hz against the 6 mm walls (the PCB's standoffs' feet) and never
-    # came to rest.
+    # v_max bounds the rebound from the contact transient (docs/design_notes.md).
     K_fh: [0.25, 0.25, 0, 0, 0, 0]
     v_max: 0.08
     # The fingers hold their command (no grip regulation): f_hnd x, y then change only with
@@ -522,22 +487,15 @@ phases:
     k_fd: 0
     k_ff: 0
     f_hnd_tare: true
-    # At rest against both walls the arm creeps (the pads relax) well above 3 mm/s for ~0.8 s;
-    # 15 mm/s is below the free pushing speed (70 mm/s) and above that creep (8 mm/s let the
-    # arm push a stopped part on for 0.4 s, the PCB's slide ended 0.2 s later).
+    # 15 mm/s: below the free pushing speed, above the arm's creep at rest against both walls
+    # (docs/design_notes.md).
     eps_arm: 0.015
     settle_time: 0.03
     min_duration: 0.1
     timeout: 2.0
-  # One wall at a time (task pinch_3_wall_by_wall, the PCB's): slide_to_guide_side_pinch_3, then
-  # slide_along_guide_side_pinch_3. Pushed towards both walls at once from a given place up to
-  # 10 mm off, a part that met the wall across the pinch axis (-y) first was held there by
-  # friction: the pads barely sense that wall (its push is a twist about their normals: 0.16 of
-  # f_hnd against ~8 N), so the y push went on pressing while the x push balanced at 0.2 and
-  # stopped 12-17 mm short (PCB Monte Carlo: 65 of 100 not seated, given errors +x / -y). A
-  # heavy part does not slide along the side wall (the 0.5 kg brass block, on the seat's bottom
-  # with 5.5 N and pressed on the wall with 4.8 N, stalled the y push at once): the Experiment-1
-  # parts, placed without pose errors, keep the push into the corner.
+  # One wall at a time (task pinch_3_wall_by_wall, the PCB's: the two slides below): pushed into
+  # the corner, a light part that meets the wall the pads barely sense (-y) first sticks there;
+  # heavy parts keep the corner push (docs/design_notes.md).
   slide_to_guide_side_pinch_3:
     <<: *guide_corner_pinch
     description: push along -x of the seat (the pinch axis, whose wall the pads sense) to the
@@ -550,26 +508,19 @@ phases:
     <<: *guide_corner_pinch
     description: from the side wall, push along it (-y of the seat) into the guide's corner
       until the part stops, its x held
-    # x is held (K_xa x, r_d x 5 mm/s into the wall at 10/s: 0.5 mm); the target is 2 mm lower
-    # again, and z yields to the seat's bottom (K_fh z): 2 mm lower without the yield pressed
-    # the board down by up to 1.1 of f_hnd z, and opening the fingers on that load flung it
-    # 0.8 mm / 0.9 deg off the corner; at the x push's height it dropped on release (0.2-0.5 mm).
+    # x held on the wall (r_d x 5 mm/s into it at K_xa 10: 0.5 mm); 2 mm lower again, z yielding
+    # to the seat's bottom, so the release neither flings nor drops it (docs/design_notes.md).
     r_d: [-0.005, -0.05, 0, 0, 0, 0]
     K_xa: [10, 0, 10, 8, 8, 8]
     K_fh: [0, 0.25, 0.2, 0, 0, 0]
-    # At the y wall the pads slip along the part's edges and f_hnd y levels off near 0.1: the
-    # arm creeps on at ~25 mm/s (up to 1.6 s at eps_arm 15 mm/s). 30 mm/s ends the push at the
-    # wall; held there for 0.1 s (settle_time), the push squares the part on the wall (2.3 deg
-    # of yaw: the camera sees none on a near-square board, so the pick's yaw error stays in the
-    # hand); 0.03 s left it 0.5-0.7 deg off.
+    # 30 mm/s ends the push at the y wall (the pads slip there and the arm creeps on); 0.1 s
+    # there squares the part on the wall, a yaw the camera does not see (docs/design_notes.md).
     eps_arm: 0.03
     settle_time: 0.1
   rise_off_guide_bottom_pinch_3: &rise_pinch
     <<: *guide_corner_pinch
     # Its own phase, before the slide (which tares f_hnd at entry): rising while sliding, the
-    # pads unloaded from the touch-down during the slide's first 0.1 s, and under a heavy grip
-    # (the 0.3 kg steel block at 3x squeeze) that read 0.5 N along the pinch axis after the
-    # tare, which drove the slide away from the wall (44 mm off the seat).
+    # pads' unloading reads as a push after the tare (docs/design_notes.md).
     description: rise 3 mm off the seat's bottom (the pads' rims clear the walls' tops), the grip held
     offset: [0, 0, -0.003, 0, 0, 0]
     r_d: [0, 0, 0, 0, 0, 0]
@@ -582,9 +533,8 @@ phases:
     min_duration: 0.04
     finish: arm
   open_pinch_3: &open_pinch
-    # Opening fast and wide flings the released board off the guide's walls (0.8-1.5 mm at
-    # qdot_max 1.5-4 rad/s to -50 deg flex); too little opening drags it on the retreat (2 mm
-    # at -35.5 deg). Measured on the PCB: -43 deg at 1 rad/s leaves it within 0.4 mm (0.33 s).
+    # Slowly, to -43 deg: opening fast and wide flings the released board off the guide's walls,
+    # too little opening drags it on the retreat (docs/design_notes.md).
     description: open the fingers gently, just clear of the part; the arm holds
     reference: current
     tool_point: palm
@@ -596,11 +546,8 @@ phases:
 
   release_pinch_3: &release_pinch
     <<: *open_pinch
-    # The first 0.2 s of open_pinch_3 (0.2 rad at 1 rad/s: the large cups' lips 11 mm off the
-    # part's faces, whatever its width), then retreat_pinch_3 lifts while the same opening goes
-    # on (its q_d, qdot_max): the opening from a narrow grasp (the 30 mm brass block from -11 to
-    # -43 deg: 0.55 s) no longer holds the arm. At 4.5 mm push-in (3x squeeze) the pads leave
-    # the faces after 0.08 rad.
+    # The first 0.2 s of open_pinch_3, the pads off the part's faces whatever its width; the rest
+    # of the opening goes on in retreat_pinch_3's lift (docs/design_notes.md).
     description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
     finish: arm
     min_duration: 0.2
@@ -669,16 +616,14 @@ phases:
     k_fd: [0, 0.5, 0, 0.5, 0, 0]
     k_ff: [0, -1500, 0, -1500, 0, 0]
   # Placed by the camera on the guide's mark (as the 1 cm part): pushed into the guide's corner,
-  # a part held by two pads alone pivots about the line between them when the wall across that
-  # line stops it (the pads do not sense it: measured on the peg, 69° before the slide's timeout).
+  # a part held by two pads alone pivots between them, unsensed (docs/design_notes.md).
   approach_guide_mark_pinch_2:
     <<: *lift_pinch_2
     description: the palm camera 130 mm above the given guide mark, the hand turned as at the seat
     reference: mark
     mark_grasp_yaw: true
-    # In the mark's frame (z up): turned over, and -90° about its vertical (the 2-finger pinch's
-    # closing axis y_P along the grasp's x_G, as at the seat). 130 mm, not the small cup's 80:
-    # the pinched part hangs 90-115 mm below the palm (at 80 mm it hit the fixture).
+    # In the mark's frame (z up): turned over, -90° about its vertical (y_P along x_G, as at the
+    # seat); 130 mm, not 80: the pinched part hangs far below the palm (docs/design_notes.md).
     offset: [0, 0, 0.13, 180, 0, -90]
     tool_point: camera
     K_xa: [15, 15, 15, 10, 10, 10]
@@ -718,10 +663,8 @@ phases:
     finish: arm
   descend_to_seat_by_mark_pinch_2:
     <<: *lift_pinch_2
-    # To the seat's height as given, not until a touch-down is felt: two pads facing each
-    # other across a horizontal line do not sense a vertical load in eq. (6) (their normals are
-    # horizontal; measured: the tared f_hnd z read -0.9 N with the peg on the seat, and the
-    # descent pushed it 9 mm off). The given pose's height error is then not corrected.
+    # To the seat's height as given, not to a felt touch-down: two facing pads do not sense a
+    # vertical load in eq. (6); the given height error stays (docs/design_notes.md).
     description: straight down to 0.5 mm over the seat as the camera found it
     reference: place_by_mark
     level: true  # the camera saw no tilt; the given one is no better than none
