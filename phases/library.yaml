@@ -532,6 +532,40 @@ phases:
     settle_time: 0.02
     min_duration: 0.04
     finish: arm
+  # Place by guide contact, pinch axis first (task pinch_3). Written for a pinch across the
+  # seat's x; for a part pinched across y, controller/handling.py swaps the x and y of every
+  # r_d_frame: place phase (Task.with_pinch_axis_along_y). The wall across the pinch axis is
+  # read by the pads' push-in, the other only by their tilt: a push along that weakly sensed axis
+  # first presses on its wall unchecked, and the friction then stalls the push along it
+  # (docs/design_notes.md).
+  rise_clear_of_guide_walls_pinch_3:
+    <<: *rise_pinch
+    description: rise 6 mm off the seat's bottom, so that the fingertips beside the part clear the
+      6 mm walls' tops during the slides (at 3 mm finger 3's tip caught the wall's top)
+    offset: [0, 0, -0.006, 0, 0, 0]
+  slide_along_guide_side_over_floor_pinch_3:
+    <<: *guide_corner_pinch
+    description: from the wall across the pinch axis, push along it into the guide's corner at
+      the same height (no floor friction to stall a heavy part), pressed lightly on that wall
+    offset: [0, 0, 0, 0, 0, 0]
+    r_d: [-0.005, -0.05, 0, 0, 0, 0]
+    K_xa: [10, 0, 10, 8, 8, 8]
+    K_fh: [0, 0.25, 0, 0, 0, 0]
+    # As slide_along_guide_side_pinch_3: the push ends by the arm's creep at the wall.
+    eps_arm: 0.03
+    settle_time: 0.1
+  set_down_in_guide_corner_pinch_3:
+    <<: *guide_corner_pinch
+    description: in the corner, lower the part onto the seat's bottom (z yields to it), pressed
+      lightly into both walls, before the fingers open (released 4 mm up, it drops and turns)
+    offset: [0, 0, 0.005, 0, 0, 0]
+    r_d: [-0.005, -0.005, 0, 0, 0, 0]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    K_fh: [0, 0, 0.2, 0, 0, 0]
+    eps_arm: 0.005
+    settle_time: 0.02
+    min_duration: 0.05
+    timeout: 1.0
   open_pinch_3: &open_pinch
     # Slowly, to -43 deg: opening fast and wide flings the released board off the guide's walls,
     # too little opening drags it on the retreat (docs/design_notes.md).

@@ -3,11 +3,10 @@ but with the real physics (Abe et al. §4.1: one program grasps the heaviest par
 off-centre centre of mass, the densest and heavy one, and the heaviest of the thin, uneven ones;
 we kit them, which is more than the paper's grasp).
 
-Each part is kitted once with the unchanged ``phases/tasks/pinch_3.yaml`` -- whose phases, but for
-the slide into the guide's corner, kit the Experiment-2 PCB (``pinch_3_wall_by_wall``: the light
-board, placed with given errors up to 10 mm, is pushed to one wall at a time) -- and must be seated
-within 1 mm / 1 deg of its seat. The parts differ only by
-their part files (their mass and friction set the squeeze, ``controller/handling.py``). The cycle
+Each part is kitted once with the unchanged ``phases/tasks/pinch_3.yaml`` (placed one wall at a
+time, the wall across the pinch axis first) and must be seated within 1 mm / 1 deg of its seat.
+The parts differ only by their part files (their mass and friction set the squeeze, their grasp
+yaw turns the place, ``controller/handling.py``). The cycle
 time is reported, not asserted: the paper's Experiment 1 sets no time (its 4 s target is that of
 Experiment 2, which the PCB's test holds).
 """

@@ -15,6 +15,7 @@ from drake_kitting.controller.handling import (
     SAFETY_FACTOR,
     library_squeeze,
     pad_part_friction,
+    pinch_across_seat_y,
     squeeze_scale,
 )
 from drake_kitting.kitting.trial import grip_scale, part_task_path
@@ -94,3 +95,42 @@ def test_with_hold_acceleration_caps_the_suction_holding_phases_only():
         else:
             assert 0.0 < c.d_max <= 3.0
     assert any(p.hold_vacuum and not any(p.r_d) for _, p in task.phases)
+
+
+@pytest.mark.parametrize(
+    ("yaw", "across_y"), [(0.0, False), (90.0, True), (-90.0, True), (180.0, False), (30.0, False)]
+)
+def test_pinch_axis_rule_reads_the_grasp_yaw(yaw, across_y):
+    assert pinch_across_seat_y(yaw) is across_y
+
+
+def test_pinch_axis_along_y_swaps_x_and_y_of_the_place_phases_only():
+    """Task.with_pinch_axis_along_y: in every r_d_frame: place phase, r_d's x and y and the rows
+    and columns of K_xa and K_fh swapped; every other phase and field as it was."""
+    task = load_task(paths.PHASES_DIR / "tasks" / "pinch_3.yaml")
+    turned = task.with_pinch_axis_along_y()
+    assert turned.phase_names == task.phase_names
+    swapped = 0
+    for (name, a), (_, b) in zip(task.phases, turned.phases, strict=True):
+        if a.r_d_frame != "place":
+            assert b == a, name
+            continue
+        swapped += 1
+        assert b.r_d[0:2] == a.r_d[1::-1] and b.r_d[2:] == a.r_d[2:], name
+        for K_a, K_b in ((a.K_xa, b.K_xa), (a.K_fh, b.K_fh)):
+            assert K_b[0][0] == K_a[1][1] and K_b[1][1] == K_a[0][0], name
+            assert K_b[2:] == [[r[1], r[0], *r[2:]] for r in K_a[2:]], name
+        assert b.offset == a.offset and b.eps_arm == a.eps_arm, name
+    assert swapped >= 3  # the two slides and the set-down
+    side = dict(turned.phases)["slide_to_guide_side_pinch_3"]
+    assert side.r_d[0:2] == [0.0, -0.05] and side.K_fh[1][1] == 0.25 and side.K_xa[0][0] == 10.0
+
+
+def test_the_pinch_axis_rule_turns_the_task_of_parts_pinched_across_y():
+    """resolve(): the steel bracket (grasp yaw 90) gets the turned place; the PCB (0) does not."""
+    from drake_kitting.kitting.trial import TrialSpec, resolve
+
+    bracket = dict(resolve(TrialSpec(part="steel_bracket")).task.phases)
+    assert bracket["slide_to_guide_side_pinch_3"].r_d[0:2] == [0.0, -0.05]
+    pcb = dict(resolve(TrialSpec(part="pcb")).task.phases)
+    assert pcb["slide_to_guide_side_pinch_3"].r_d[0:2] == [-0.05, 0.0]

@@ -273,6 +273,30 @@ class Task:
         ]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_pinch_axis_along_y(self) -> "Task":
+        """This task with its ``r_d_frame: place`` phases turned for a part pinched across the
+        seat's y: the x and y components of their ``r_d``, ``K_xa`` and ``K_fh`` swapped.
+
+        Our addition: the library's place-by-contact phases of a pinch are written for a pinch
+        across the seat's x (the wall across the pinch axis is read by the pads' push-in, so it
+        is pushed first); ``controller/handling.py`` decides from the part's grasp yaw. The
+        gains act in world axes, which are the seat's up to its given pose's yaw (a fixture
+        turned by 90° would need them turned too)."""
+
+        order = [1, 0, 2, 3, 4, 5]  # x <-> y
+
+        def turned(p):
+            return dataclasses.replace(
+                p,
+                r_d=[p.r_d[i] for i in order],
+                # P K P for the permutation P: rows and columns swapped alike.
+                K_xa=[[p.K_xa[i][j] for j in order] for i in order],
+                K_fh=[[p.K_fh[i][j] for j in order] for i in order],
+            )
+
+        phases = [(n, turned(p) if p.r_d_frame == "place" else p) for n, p in self.phases]
+        return Task(name=self.name, phases=phases, file=self.file)
+
     def with_hold_acceleration(self, a: float) -> "Task":
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no

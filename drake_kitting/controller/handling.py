@@ -1,7 +1,8 @@
 """How hard to squeeze and how hard to accelerate a held part, from the part's data (issue 13).
 
-The phase library is one for every part; these two rules adapt its holding phases to a part's
-mass, centre of mass and friction, so that a new part needs its data only.
+The phase library is one for every part; these rules adapt its phases to a part's mass, centre
+of mass, friction and grasp, so that a new part needs its data only (the third, the pinch-axis
+rule, is :func:`pinch_across_seat_y`).
 
 **The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
 holds while
@@ -39,6 +40,8 @@ and turned 22° in the cup; ramped at 6 m/s² it was seated within 0.5 mm.
 """
 
 from __future__ import annotations
+
+import math
 
 from drake_kitting.robot import hand_geometry as hg
 
@@ -92,3 +95,17 @@ def hold_acceleration(
         torsion = pad_part_friction(mu_part) * hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]
         limits.append(torsion / (SAFETY_FACTOR * mass * com_offset))
     return max(A_MIN, min(limits))
+
+
+def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:
+    """The pinch-axis rule (3-finger pinch, placed by guide contact): whether a part grasped at
+    ``grasp_yaw_deg`` (its file's grasp yaw about its own z, the seat's when it is seated) is
+    pinched across the seat's y rather than its x.
+
+    The pads read a wall across the pinch axis by their push-in, the other wall only by their
+    tilt; the place pushes the well-read wall first, then slides along it (``phases/tasks/
+    pinch_3.yaml``). Pushed towards both at once, a part that met the weakly read wall first
+    was pressed on it unchecked and stalled on its friction up to 12 mm short of the other
+    (docs/design_notes.md)."""
+    yaw = math.radians(grasp_yaw_deg)
+    return abs(math.sin(yaw)) > abs(math.cos(yaw))

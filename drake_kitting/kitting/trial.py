@@ -39,7 +39,11 @@ from drake_kitting.controller.diagram import (
     connect_to_station,
 )
 from drake_kitting.controller.goal_judgement import describe_failure
-from drake_kitting.controller.handling import hold_acceleration, squeeze_scale
+from drake_kitting.controller.handling import (
+    hold_acceleration,
+    pinch_across_seat_y,
+    squeeze_scale,
+)
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
 from drake_kitting.kitting.mark_view import MarkView, mark_view, with_mark_view
 from drake_kitting.kitting.scoring import (
@@ -299,6 +303,8 @@ def resolve(
     task = task.with_grip_scale(grip_scale(task, part))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part))
+    if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
+        task = task.with_pinch_axis_along_y()
     scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, scenario_file, "faults", names) + validate_faults(
