@@ -311,24 +311,18 @@ def make_station(
     pads.set_name("pad_sensors")
     builder.Connect(plant.get_state_output_port(hand), pads.GetInputPort("hand_state"))
 
-    # Encoders: select arm and finger positions/velocities out of the instance states.
-    def selector(instance, names, name):
-        nq, nv = plant.num_positions(instance), plant.num_velocities(instance)
-        idx = instance_position_indices(plant, instance, names)
-        sel_q = np.zeros((len(names), nq + nv))
-        sel_v = np.zeros((len(names), nq + nv))
-        for r, i in enumerate(idx):
-            sel_q[r, i] = 1.0
-            sel_v[r, nq + i] = 1.0  # one-DOF joints: same index in v as in q
-        gq = builder.AddNamedSystem(f"{name}_position_encoder", MatrixGain(sel_q))
-        gv = builder.AddNamedSystem(f"{name}_velocity_encoder", MatrixGain(sel_v))
-        builder.Connect(plant.get_state_output_port(instance), gq.get_input_port())
-        builder.Connect(plant.get_state_output_port(instance), gv.get_input_port())
-        builder.ExportOutput(gq.get_output_port(), f"{name}_position")
-        builder.ExportOutput(gv.get_output_port(), f"{name}_velocity")
+    # Encoders: the arm's and fingers' joint positions and velocities, selected out of the
+    # plant's state by Drake's selector matrix (rows [q_s; v_s], one 1 per row).
+    def encoders(instance, names, name):
+        joints = [plant.GetJointByName(n, instance).index() for n in names]
+        S = plant.MakeStateSelectorMatrix(joints)
+        for kind, rows in (("position", S[: len(joints)]), ("velocity", S[len(joints) :])):
+            gain = builder.AddNamedSystem(f"{name}_{kind}_encoder", MatrixGain(rows))
+            builder.Connect(plant.get_state_output_port(), gain.get_input_port())
+            builder.ExportOutput(gain.get_output_port(), f"{name}_{kind}")
 
-    selector(arm, ARM_JOINTS, "arm")
-    selector(hand, hg.finger_joint_names(), "finger")
+    encoders(arm, ARM_JOINTS, "arm")
+    encoders(hand, hg.finger_joint_names(), "finger")
     builder.ExportOutput(pads.GetOutputPort("pad_readings"), "pad_readings")
     builder.ExportOutput(suction.GetOutputPort("suction_pressure"), "suction_pressure")
 
