@@ -39,6 +39,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from pydrake.common.schema import Rotation, Transform
 from pydrake.geometry import (
     CollisionFilterDeclaration,
     GeometrySet,
@@ -48,7 +49,14 @@ from pydrake.geometry import (
     Role,
 )
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
+from pydrake.multibody.parsing import (
+    AddWeld,
+    LoadModelDirectives,
+    ModelDirective,
+    ModelDirectives,
+    Parser,
+    ProcessModelDirectives,
+)
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
@@ -56,7 +64,7 @@ from pydrake.systems.primitives import MatrixGain
 from drake_kitting.config.part import PartSpec, load_part
 from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.config.scenario import Scenario, pose6
-from drake_kitting.paths import ARM_JOINT_NAMES, ARM_URL, HAND_URL, register_package
+from drake_kitting.paths import ARM_JOINT_NAMES, MODELS_DIR, register_package
 from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.arm_driver import ArmDriver
 from drake_kitting.station.camera import CameraShutter, add_palm_camera
@@ -68,11 +76,30 @@ from drake_kitting.station.pad_sensor import PadSensors
 from drake_kitting.station.suction import SuctionCups
 
 ARM_JOINTS = list(ARM_JOINT_NAMES)
-CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
-FIXTURE_URL = "package://drake_kitting/scene/place_fixture.sdf"
-TABLE_URL = "package://drake_kitting/scene/table.sdf"
-#: The table top's height in world (under the conveyor and the fixture).
-TABLE_Z = -0.05
+#: The work cell's fixed scene: the arm, the hand on its flange, the conveyor, the place fixture
+#: and the table, as Drake model directives.
+CELL_DIRECTIVES = MODELS_DIR / "scene" / "cell.dmd.yaml"
+
+
+def cell_directives(scenario: Scenario) -> ModelDirectives:
+    """The scene's model directives: ``models/scene/cell.dmd.yaml`` followed by the welds of
+    the conveyor's belt top and the fixture's seat corner at the scenario's poses (as Drake's
+    ``examples/hardware_sim`` builds its directives from the scenario)."""
+
+    def weld(child: str, pose) -> ModelDirective:
+        rotation = Rotation()
+        rotation.set_rpy_deg(pose[3:6])  # pose6's [x, y, z, roll, pitch, yaw] in degrees
+        X_PC = Transform(translation=pose[0:3], rotation=rotation)
+        return ModelDirective(add_weld=AddWeld(parent="world", child=child, X_PC=X_PC))
+
+    fixed = LoadModelDirectives(str(CELL_DIRECTIVES))
+    return ModelDirectives(
+        directives=[
+            *fixed.directives,
+            weld("conveyor::belt_top", scenario.pick_surface_pose),
+            weld("place_fixture::seat_corner", scenario.fixture_pose),
+        ]
+    )
 
 
 @dataclass
@@ -191,28 +218,8 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
     plant.set_name("plant")
     parser = Parser(plant)
     register_package(parser)
-    (arm,) = parser.AddModels(url=ARM_URL)
-    (hand,) = parser.AddModels(url=HAND_URL)
-    (conveyor,) = parser.AddModels(url=CONVEYOR_URL)
-    (fixture,) = parser.AddModels(url=FIXTURE_URL)
-    (table,) = parser.AddModels(url=TABLE_URL)
-    plant.WeldFrames(
-        plant.world_frame(),
-        plant.GetFrameByName("table_top", table),
-        RigidTransform([0.3, 0.0, TABLE_Z]),
-    )
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link", arm))
-    plant.WeldFrames(plant.GetFrameByName("tool0", arm), plant.GetFrameByName("palm_mount", hand))
-    plant.WeldFrames(
-        plant.world_frame(),
-        plant.GetFrameByName("belt_top", conveyor),
-        pose6(scenario.pick_surface_pose),
-    )
-    plant.WeldFrames(
-        plant.world_frame(),
-        plant.GetFrameByName("seat_corner", fixture),
-        pose6(scenario.fixture_pose),
-    )
+    infos = ProcessModelDirectives(cell_directives(scenario), parser)
+    arm, hand, conveyor, fixture, table = (info.model_instance for info in infos)
     specs, bodies = _add_parts(plant, parser, scenario)
     # The arm's and hand's own controllers compensate their weight (as a UR's does).
     plant.set_gravity_enabled(arm, False)
