@@ -171,20 +171,24 @@ class IdleLock(LeafSystem):
             if cup_clear[k] and pad_rest[s].all():
                 locks[s] = 1.0
         # Fingers: clear, not being moved by the driver, at their set-point at rest.
-        desired = self._desired.Eval(context)
-        q_d = desired[self._finger_slots]
-        target = np.minimum(np.maximum(self._command.Eval(context), self._lower), self._upper)
-        steady = np.abs(target - q_d) <= COMMAND_EPS
+        steady, q_d = self._commanded_steady(context)
         at_rest = (np.abs(q[self._finger_q] - q_d) < FINGER_Q) & (
             np.abs(v[self._finger_q]) < FINGER_V
         )
-        n_pad = len(self._pad_names)
+        n_pad = self._n_pad
         for i in range(hg.NUM_FINGERS):
             s = slice(2 * i, 2 * i + 2)
             cups = cup_clear[hg.CUPS_PER_FINGER * i : hg.CUPS_PER_FINGER * (i + 1)].all()
             if finger_clear[i] and cups and steady[s].all() and at_rest[s].all():
                 locks[n_pad + 2 * i : n_pad + 2 * i + 2] = 1.0
         discrete_state.get_mutable_vector(self._locks).SetFromVector(locks)
+
+    def _commanded_steady(self, context) -> tuple[np.ndarray, np.ndarray]:
+        """Per finger joint: whether its command, clipped to the joint's limits, is the driver's
+        set-point q_d (within COMMAND_EPS: the driver is not moving it); and q_d."""
+        q_d = self._desired.Eval(context)[self._finger_slots]
+        target = np.minimum(np.maximum(self._command.Eval(context), self._lower), self._upper)
+        return np.abs(target - q_d) <= COMMAND_EPS, q_d
 
     def _unlock_commanded(self, context, discrete_state) -> None:
         """Between decisions: unlock a locked finger as soon as its command differs from the
@@ -193,20 +197,12 @@ class IdleLock(LeafSystem):
         n_pad = self._n_pad
         if not any(locks[n_pad:]):
             return
-        q_d = self._desired.Eval(context)[self._finger_slots]
-        command = self._command.Eval(context)
-        out = None
+        steady, _ = self._commanded_steady(context)
+        out = locks.copy()
         for i in range(hg.NUM_FINGERS):
-            a, b = n_pad + 2 * i, n_pad + 2 * i + 2
-            if not locks[a]:
-                continue
-            for j in (2 * i, 2 * i + 1):
-                target = min(max(command[j], self._lower[j]), self._upper[j])
-                if abs(target - q_d[j]) > COMMAND_EPS:
-                    out = locks.copy() if out is None else out
-                    out[a:b] = 0.0
-                    break
-        if out is not None:
+            if locks[n_pad + 2 * i] and not steady[2 * i : 2 * i + 2].all():
+                out[n_pad + 2 * i : n_pad + 2 * i + 2] = 0.0
+        if (out != locks).any():
             discrete_state.get_mutable_vector(self._locks).SetFromVector(out)
 
 
