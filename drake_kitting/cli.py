@@ -129,6 +129,26 @@ def _task_arg(value, option: str = "--task"):
     return load_task(value)
 
 
+def _params_arg(value, seeds=(), option: str = "--params"):
+    """The phase-parameter overlay a ``--params FILE`` names (``config/params.py``), or None;
+    a note on stderr if the run uses a seed the overlay was tuned on (not a validation)."""
+    from drake_kitting.config.params import load_params
+
+    if value is None:
+        return None
+    if not Path(value).is_file():
+        raise InputError(CMDLINE, option, f"no such parameter file {value!r}")
+    overlay = load_params(value)
+    used = [s for s in seeds if overlay.used_seed(s)]
+    if used:
+        print(
+            f"note: {value} was tuned on seed {used[0]}; this run is no validation of it "
+            f"(validate on other seeds)",
+            file=sys.stderr,
+        )
+    return overlay
+
+
 def _write_json(path, records) -> None:
     Path(path).write_text(json.dumps([r.as_json() for r in records], indent=2))
 
@@ -150,6 +170,7 @@ def _cmd_run(args) -> int:
         _out_path(path, option)
     faults = _fault_args(args.fault)
     scenario = _scenario_arg(args.scenario)
+    params = _params_arg(args.params)
     spec = TrialSpec(
         part=args.part,
         seed=_seed(args.seed),
@@ -158,6 +179,7 @@ def _cmd_run(args) -> int:
         scenario=scenario,
         task=args.task,
         faults=faults,
+        params=params,
     )
     inputs = resolve(
         spec,
@@ -222,8 +244,13 @@ def _cmd_experiment(args) -> int:
     _at_least(args.trials, 1, "--trials")
     _out_path(args.json, "--json")
     scenario = _scenario_arg(args.scenario)
+    params = _params_arg(args.params)
     records = run_experiment(
-        args.number, trials=args.trials, progress=not args.no_progress, scenario=scenario
+        args.number,
+        trials=args.trials,
+        progress=not args.no_progress,
+        scenario=scenario,
+        params=params,
     )
     print(format_table(records))
     print()
@@ -269,6 +296,7 @@ def _cmd_montecarlo(args) -> int:
     for p in parts:
         _part_arg(p)
     scenario = _scenario_arg(args.scenario)
+    params = _params_arg(args.params, seeds=[args.seed])
     _out_path(args.json, "--json")
     _out_path(args.plot, "--plot")
     # What decides the jobs: a --resume file must be of a run with the same.
@@ -279,6 +307,8 @@ def _cmd_montecarlo(args) -> int:
         "seed": args.seed,
         "scenario": args.scenario,
     }
+    if args.params is not None:
+        header["params"] = args.params
     keys = montecarlo_keys(parts, args.trials, args.seed)
     done = load_stream(args.resume, header, keys) if args.resume is not None else {}
     if args.resume is not None:
@@ -306,6 +336,7 @@ def _cmd_montecarlo(args) -> int:
                 scenario=scenario,
                 on_record=stream.write if stream is not None else None,
                 skip=done,
+                params=params,
             )
     except KeyboardInterrupt:
         print(interrupted_message(stream), file=sys.stderr)
@@ -371,7 +402,10 @@ def _cmd_generalize(args) -> int:
             raise InputError(
                 CMDLINE, "--keep-parts", f"no such directory {str(keep.parent)!r} for {keep}"
             )
+    params = _params_arg(args.params, seeds=[args.seed])
     header = generalize.run_header(methods, args.parts, args.seed, args.errors)
+    if args.params is not None:
+        header["params"] = args.params
     keys = generalize.generalize_keys(methods, args.parts, args.seed)
     done = load_stream(args.resume, header, keys) if args.resume is not None else {}
     if args.resume is not None:
@@ -403,6 +437,7 @@ def _cmd_generalize(args) -> int:
                 scheduler=client,
                 on_record=stream.write if stream is not None else None,
                 skip=done,
+                params=params,
             )
     except KeyboardInterrupt:
         print(interrupted_message(stream), file=sys.stderr)
@@ -436,6 +471,142 @@ def _cmd_generalize(args) -> int:
     if args.plot:
         generalize.plot_generalize(records, args.plot)
     return 0 if all(r.success for r in records) else 1
+
+
+def _tune_parts(value: str, seed: int, directory, task_name: str):
+    """``--parts`` of tune: comma-separated part names, part files or ``family:METHOD:N``
+    (N parts of the generated family of METHOD, seeded by ``--seed``, written to
+    ``directory``); each part must be kitted by the tuned task. Returns (parts, labels)."""
+    from drake_kitting.config.part import load_part
+    from drake_kitting.kitting import part_family
+    from drake_kitting.kitting.trial import part_task_path
+
+    parts, labels = [], []
+    for item in [v.strip() for v in value.split(",") if v.strip()]:
+        if item.startswith("family:"):
+            bits = item.split(":")
+            if (
+                len(bits) != 3
+                or bits[1] not in part_family.METHODS
+                or not bits[2].isdigit()
+                or int(bits[2]) < 1
+            ):
+                raise InputError(
+                    CMDLINE,
+                    "--parts",
+                    f"expected family:METHOD:N with METHOD one of "
+                    f"{', '.join(part_family.METHODS)} and N >= 1, got {item!r}",
+                )
+            paths = part_family.generate_family(bits[1], int(bits[2]), seed, directory)
+            parts.extend(str(p) for p in paths)
+        else:
+            _part_arg(item, "--parts")
+            parts.append(item)
+        labels.append(item)
+    if not parts:
+        raise InputError(CMDLINE, "--parts", "names no part")
+    for part in parts:
+        spec = load_part(part) if part.endswith((".yaml", ".yml")) else _part_arg(part, "--parts")
+        used = part_task_path(spec).stem
+        if used != task_name:
+            raise InputError(
+                CMDLINE,
+                "--parts",
+                f"{Path(part).stem} is kitted by task {used}, not {task_name}: tune that task",
+            )
+    return parts, labels
+
+
+def _cmd_tune(args) -> int:
+    import shutil
+    import tempfile
+
+    from tqdm import tqdm
+
+    from drake_kitting.config.search import load_search_space, search_space_path
+    from drake_kitting.kitting import tune
+    from drake_kitting.kitting.montecarlo import check_scheduler_address, connect_scheduler
+
+    # Every input is checked before anything is simulated (and before any connection).
+    path = search_space_path(args.task)
+    if not path.is_file():
+        raise InputError(CMDLINE, "--task", f"no search space {str(path)!r} (phases/search/)")
+    space = load_search_space(path)
+    _at_least(args.budget, 1, "--budget")
+    _at_least(args.trials, 1, "--trials")
+    _seed(args.seed)
+    _positive(args.max_error, "--max-error")
+    if args.workers is not None:
+        _at_least(args.workers, 1, "--workers")
+        if args.scheduler is not None:
+            raise InputError(
+                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
+            )
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
+    for value, option in ((args.plot, "--plot"), (args.out, "--out"), (args.study, "--study")):
+        _out_path(value, option)
+    directory = Path(tempfile.mkdtemp(prefix="drake_kitting_tune_"))
+    client = None
+    try:
+        parts, labels = _tune_parts(args.parts, args.seed, directory, Path(space.task_file).stem)
+        study = tune.open_study(space, labels, args.trials, args.seed, args.study)
+        done = min(len(tune.completed(study)), args.budget)
+        if done:
+            print(f"resuming {args.study}: {done} of {args.budget} configurations scored")
+        client = connect_scheduler(args.scheduler) if args.scheduler is not None else None
+        per_config = len(parts) * args.trials
+
+        def report(number, values, s):
+            tqdm.write(
+                f"configuration {number}: success {100 * s.success:.0f} %, cycle p95 "
+                f"{s.cycle_p95:.3f} s, error p95 {s.error_p95:.3f} mm"
+            )
+
+        with tqdm(
+            total=args.budget * per_config,
+            initial=done * per_config,
+            desc="tune",
+            unit="trial",
+            disable=args.no_progress,
+        ) as bar:
+            try:
+                study = tune.run_tune(
+                    space,
+                    parts,
+                    args.budget,
+                    args.trials,
+                    seed=args.seed,
+                    study_path=args.study,
+                    workers=args.workers or 1,
+                    scheduler=client,
+                    progress=bar,
+                    on_config=report,
+                    study=study,
+                )
+            except KeyboardInterrupt:
+                where = f"; resume with the same command ({args.study})" if args.study else ""
+                print(f"interrupted{where}", file=sys.stderr)
+                return 130
+    finally:
+        if client is not None:
+            client.close()
+        shutil.rmtree(directory, ignore_errors=True)
+    print(tune.format_front(study, space))
+    if args.plot:
+        tune.plot_front(study, args.plot, labels)
+    chosen = tune.choose(tune.pareto_front(study), args.max_error)
+    if chosen is None:
+        print("no configuration kitted 99 % of its draws: nothing written")
+        return 1
+    print(
+        f"chosen: configuration {chosen.number} (cycle p95 {chosen.values[0]:.3f} s, error p95 "
+        f"{chosen.values[1]:.3f} mm); validate it on other seeds than {args.seed}"
+    )
+    if args.out:
+        tune.write_overlay(args.out, study, chosen, space)
+        print(f"wrote {args.out} (use it with --params {args.out})")
+    return 0
 
 
 def _cmd_diagram(args) -> int:
@@ -588,6 +759,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--html", default=None, help="write a self-contained Meshcat replay")
     r.add_argument("--plot", default=None, help="write a PNG of the abstract data")
     r.add_argument("--json", default=None, help="write the trial record as JSON")
+    r.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
+    )
     r.set_defaults(func=_cmd_run)
 
     e = sub.add_parser("experiment", help="the paper's Experiment 1 or 2")
@@ -599,6 +776,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--scenario",
         default=None,
         help="scenario YAML, e.g. scenarios/paper_tilted.yaml (default: scenarios/default.yaml)",
+    )
+    e.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
     )
     e.set_defaults(func=_cmd_experiment)
 
@@ -634,6 +817,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     m.add_argument("--plot", default=None, help="PNG of cycle-time and error histograms")
     m.add_argument("--no-progress", action="store_true")
+    m.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
+    )
     m.set_defaults(func=_cmd_montecarlo)
 
     g = sub.add_parser(
@@ -694,7 +883,41 @@ def build_parser() -> argparse.ArgumentParser:
         "--seed, --errors) and append them to it",
     )
     g.add_argument("--no-progress", action="store_true")
+    g.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
+    )
     g.set_defaults(func=_cmd_generalize)
+
+    t = sub.add_parser(
+        "tune", help="tune a task's phase parameters for speed and accuracy (Optuna)"
+    )
+    t.add_argument(
+        "--task", required=True, help="a task's search space (phases/search/NAME.yaml) or a file"
+    )
+    t.add_argument(
+        "--parts",
+        required=True,
+        help="comma-separated part names, part files or family:METHOD:N (generated parts)",
+    )
+    t.add_argument("--budget", type=int, required=True, help="configurations in the study")
+    t.add_argument("--trials", type=int, required=True, help="Monte Carlo draws per part")
+    t.add_argument("--seed", type=int, default=0, help="the draws' seed (default 0)")
+    t.add_argument("--workers", type=int, default=None, help="local worker processes (default 1)")
+    t.add_argument("--scheduler", default=None, help="a Dask scheduler ADDRESS instead")
+    t.add_argument("--study", default=None, help="study file to store and resume (.db: SQLite)")
+    t.add_argument("--plot", default=None, help="PNG of the Pareto front")
+    t.add_argument("--out", default=None, help="write the chosen configuration (--params FILE)")
+    t.add_argument(
+        "--max-error",
+        type=float,
+        default=0.5,
+        help="choose the fastest front point with error p95 below this [mm] (default 0.5)",
+    )
+    t.add_argument("--no-progress", action="store_true")
+    t.set_defaults(func=_cmd_tune)
 
     d = sub.add_parser("diagram", help="write the whole diagram as Graphviz dot (and SVG)")
     d.add_argument("--out", default="diagram.dot")

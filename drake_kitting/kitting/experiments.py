@@ -31,11 +31,14 @@ PICK_ERROR_2 = [10.0, 10.0, 0.0, 1.5, 0.0, 0.0]
 PLACE_ERROR_2 = [-10.0, -10.0, 0.0, -1.5, 0.0, 0.0]
 
 
-def run_experiment(number: int, trials: int = 5, progress: bool = True, scenario=None) -> list:
+def run_experiment(
+    number: int, trials: int = 5, progress: bool = True, scenario=None, params=None
+) -> list:
     """Run experiment 1 or 2; returns the TrialRecords. ``scenario``: the world of every trial
     (default ``scenarios/default.yaml``). Where it gives the upper system's beliefs of the
     world (``given_*_pose``, e.g. ``scenarios/paper_tilted.yaml``), the world carries the tilt:
-    the given poses are those beliefs off by the experiment's position errors only."""
+    the given poses are those beliefs off by the experiment's position errors only. ``params``:
+    a phase-parameter overlay for every trial (``config/params.py``), or None."""
     if number == 1:
         parts, pick, place = EXPERIMENT_1_PARTS, [0.0] * 6, [0.0] * 6
     elif number == 2:
@@ -48,7 +51,12 @@ def run_experiment(number: int, trials: int = 5, progress: bool = True, scenario
     records = []
     for part, k in tqdm(jobs, desc=f"experiment {number}", disable=not progress, unit="trial"):
         spec = TrialSpec(
-            part=part, seed=k, pick_error=list(pick), place_error=list(place), scenario=scenario
+            part=part,
+            seed=k,
+            pick_error=list(pick),
+            place_error=list(place),
+            scenario=scenario,
+            params=params,
         )
         record, _ = run_trial(spec, trial_index=k)
         records.append(record)

@@ -55,6 +55,8 @@ class GeneralizeJob:
     path: str
     text: str
     errors: str = "experiment2"
+    #: A phase-parameter overlay (``config/params.py``), or None.
+    params: object = None
 
     @property
     def name(self) -> str:
@@ -99,10 +101,13 @@ def generate_parts(methods, n: int, seed: int, directory) -> list[GeneralizeJob]
     return jobs
 
 
-def job_spec(part: str, seed: int, index: int, errors: str = "experiment2") -> TrialSpec:
-    """The trial of generated part ``index`` (a part file ``part``) at the chosen errors."""
+def job_spec(
+    part: str, seed: int, index: int, errors: str = "experiment2", params=None
+) -> TrialSpec:
+    """The trial of generated part ``index`` (a part file ``part``) at the chosen errors, with
+    the phase-parameter overlay ``params`` (or None)."""
     if errors == "montecarlo":
-        return trial_spec(part, seed, index)
+        return trial_spec(part, seed, index, params=params)
     if errors != "experiment2":
         raise ValueError(f"errors must be one of {ERRORS}, got {errors!r}")
     return TrialSpec(
@@ -110,6 +115,7 @@ def job_spec(part: str, seed: int, index: int, errors: str = "experiment2") -> T
         seed=seed * 100003 + index,
         pick_error=list(PICK_ERROR_2),
         place_error=list(PLACE_ERROR_2),
+        params=params,
     )
 
 
@@ -136,7 +142,7 @@ def _part_file(job: GeneralizeJob):
 
 def _run_job(job: GeneralizeJob) -> TrialRecord:
     with _part_file(job) as path:
-        spec = job_spec(path, job.seed, job.index, job.errors)
+        spec = job_spec(path, job.seed, job.index, job.errors, job.params)
         try:
             record, _ = run_trial(spec, trial_index=job.index)
         except Exception as e:  # a generated part the pipeline cannot kit: a failed trial
@@ -167,14 +173,16 @@ def run_generalize(
     scheduler=None,
     on_record=None,
     skip=(),
+    params=None,
 ) -> list[TrialRecord]:
     """Generate ``n`` parts of each of ``methods`` into ``directory`` and kit each once; the
     records in job order (less those of the job keys in ``skip``). Executors, ``progress`` and
-    ``on_record`` as :func:`montecarlo.run_jobs`."""
+    ``on_record`` as :func:`montecarlo.run_jobs`; ``params`` a phase-parameter overlay for
+    every trial, or None."""
     if errors not in ERRORS:
         raise ValueError(f"errors must be one of {ERRORS}, got {errors!r}")
     jobs = [
-        GeneralizeJob(j.method, j.seed, j.index, j.path, j.text, errors)
+        GeneralizeJob(j.method, j.seed, j.index, j.path, j.text, errors, params)
         for j in generate_parts(methods, n, seed, directory)
     ]
     return run_jobs(

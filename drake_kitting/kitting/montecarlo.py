@@ -80,9 +80,12 @@ def scaled_camera(camera, scale: float):
     )
 
 
-def trial_spec(part: str, seed: int, k: int, scenario: Scenario | None = None) -> TrialSpec:
+def trial_spec(
+    part: str, seed: int, k: int, scenario: Scenario | None = None, params=None
+) -> TrialSpec:
     """Trial ``k``: ``scenario`` (default ``scenarios/default.yaml``) with the draw's sensor
-    scales, and the draw's pose errors."""
+    scales, and the draw's pose errors; ``params``: a phase-parameter overlay
+    (``config/params.py``) or None."""
     d = draw(seed, k)
     s = scenario if scenario is not None else load_scenario()
     pad = dataclasses.replace(s.pad_sensor, push_scale=d.push_scale, tilt_scale=d.tilt_scale)
@@ -92,12 +95,13 @@ def trial_spec(part: str, seed: int, k: int, scenario: Scenario | None = None) -
         pick_error=d.pick_error,
         place_error=d.place_error,
         scenario=s.replace(pad_sensor=pad, camera=scaled_camera(s.camera, d.camera_scale)),
+        params=params,
     )
 
 
 def _run_one(job) -> TrialRecord:
-    part, seed, k, scenario = job
-    record, _ = run_trial(trial_spec(part, seed, k, scenario), trial_index=k)
+    part, seed, k, scenario, params = job
+    record, _ = run_trial(trial_spec(part, seed, k, scenario, params), trial_index=k)
     return record
 
 
@@ -250,6 +254,7 @@ def run_montecarlo(
     scenario: Scenario | None = None,
     on_record=None,
     skip=(),
+    params=None,
 ):
     """All trials of all parts, in job order (part by part, ``k`` = 0 .. ``trials`` - 1).
 
@@ -261,9 +266,10 @@ def run_montecarlo(
 
     ``on_record(key, record)``: called as each trial ends (in the order they end), ``key`` its
     job key ``(part, seed, k)`` (``records.job_key``); ``skip``: job keys not to run (a resumed
-    run's finished trials), whose records are then not in the returned list.
+    run's finished trials), whose records are then not in the returned list. ``params``: a
+    phase-parameter overlay for every trial (``config/params.py``), or None.
     """
-    jobs = [(p, seed, k, scenario) for p in parts for k in range(trials)]
+    jobs = [(p, seed, k, scenario, params) for p in parts for k in range(trials)]
     return run_jobs(
         _run_one,
         jobs,

@@ -29,6 +29,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
 from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
+from drake_kitting.config.params import ParamsOverlay
 from drake_kitting.config.part import SUCTION_METHODS, PartSpec, grasp_pose_in_part, load_part
 from drake_kitting.config.phases import Task, load_task
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
@@ -100,6 +101,9 @@ class TrialSpec:
     #: Give the place pose touched up by the part's taught place residual (False: as the
     #: upper system believes it; the place teach itself, ``kitting/teach_place.py``).
     place_touch_up: bool = True
+    #: New values for some phases' parameters (``config/params.py``; e.g. ``tune``'s output),
+    #: applied to the task before the handling rules.
+    params: ParamsOverlay | None = None
 
 
 @dataclass
@@ -300,6 +304,8 @@ def resolve(
     the spec's faults came from."""
     part = part or load_part(spec.part)
     task = task or load_task(spec.task or part_task_path(part))
+    if spec.params is not None:
+        task = spec.params.apply(task)
     task = task.with_grip_scale(grip_scale(task, part))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part))

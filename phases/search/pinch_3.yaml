@@ -1,0 +1,14 @@
+# What `drake-kitting tune --task pinch_3` may move (issue 16; schema: config/search.py).
+# Ranges: from half to about twice the library's values; the library's values are the first point.
+task: pinch_3
+parameters:
+  - {name: view_speed, phases: [view_part_pinch_3, approach_pick_by_view_pinch_3], field: v_max, scale: true, low: 0.5, high: 1.5, log: true}
+  - {name: align_eps_arm, phases: [align_to_part], field: eps_arm, low: 0.002, high: 0.012, log: true}
+  - {name: lift_v_max, phases: [lift_pinch_3], field: v_max, low: 0.3, high: 1.2}
+  - {name: transfer_v_max, phases: [approach_place_pinch_3], field: v_max, low: 0.6, high: 2.0}
+  - {name: transfer_a_max, phases: [approach_place_pinch_3], field: a_max, low: 3.0, high: 15.0, log: true}
+  - {name: transfer_d_max, phases: [approach_place_pinch_3], field: d_max, low: 3.0, high: 15.0, log: true}
+  - {name: place_speed, phases: [descend_to_guide_bottom_pinch_3, rise_clear_of_guide_walls_pinch_3, slide_to_guide_side_pinch_3, slide_along_guide_side_over_floor_pinch_3, set_down_in_guide_corner_pinch_3], field: v_max, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: slide_speed, phases: [slide_to_guide_side_pinch_3, slide_along_guide_side_over_floor_pinch_3], field: r_d, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: slide_force_gain, phases: [slide_to_guide_side_pinch_3, slide_along_guide_side_over_floor_pinch_3], field: K_fh, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: slide_settle_time, phases: [slide_along_guide_side_over_floor_pinch_3], field: settle_time, low: 0.02, high: 0.2, log: true}
