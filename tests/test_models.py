@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from pydrake.geometry import Box, Cylinder
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.multibody.parsing import Parser
+from pydrake.multibody.parsing import LoadModelDirectives, Parser
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
     AddMultibodyPlantSceneGraph,
@@ -27,13 +27,21 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_kitting import paths
 from drake_kitting.paths import register_package
 from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.station.build import CELL_DIRECTIVES
 
-UR5E_URL = "package://drake_kitting/ur5e/ur5e.sdf"
-HAND_URL = "package://drake_kitting/hand/three_finger_hand.sdf"
-CONVEYOR_URL = "package://drake_kitting/scene/conveyor.sdf"
-FIXTURE_URL = "package://drake_kitting/scene/place_fixture.sdf"
+#: The files of the work cell's models by name, as the station loads them (CELL_DIRECTIVES).
+CELL_MODEL_URLS = {
+    d.add_model.name: d.add_model.file
+    for d in LoadModelDirectives(str(CELL_DIRECTIVES)).directives
+    if d.add_model is not None
+}
+UR5E_URL = CELL_MODEL_URLS["ur5e"]
+HAND_URL = CELL_MODEL_URLS["hand"]
+CONVEYOR_URL = CELL_MODEL_URLS["conveyor"]
+FIXTURE_URL = CELL_MODEL_URLS["place_fixture"]
 
 # Published UR5e (standard DH) parameters.
 DH_D = np.array([0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996])
@@ -161,6 +169,12 @@ def test_each_model_parses_and_welds(url, model_name, weld_frame):
     for b in plant.GetBodyIndices(instance):
         body = plant.get_body(b)
         assert plant.GetVisualGeometriesForBody(body), body.name()
+
+
+def test_kinematic_model_is_the_stations():
+    """The controller's kinematic model (``paths.ARM_URL``/``HAND_URL``, ``robot/arm_model.py``)
+    parses the arm and hand files the station's scene loads."""
+    assert (paths.ARM_URL, paths.HAND_URL) == (UR5E_URL, HAND_URL)
 
 
 # ------------------------------------------------------------------------------------------- UR5e

@@ -50,12 +50,10 @@ from pydrake.systems.framework import LeafSystem
 
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import (
-    TOOL_CAMERA,
-    TOOL_CUP,
-    TOOL_PINCH,
     ControllerConfig,
     RdFrame,
     Reference,
+    ToolPoint,
 )
 from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.robot.arm_model import RobotModel
@@ -63,7 +61,9 @@ from drake_kitting.robot.arm_model import RobotModel
 _NF = hg.NUM_FINGERS
 _NJ = 2 * _NF
 _CAMERA_IN_P = tuple(float(v) for v in hg.CAMERA_IN_P)
-_NO_REFERENCE = Reference.NONE  # for the tick: a global is read faster than an enum's member
+# For the tick: a global is read faster than an enum's member.
+_NO_REFERENCE = Reference.NONE
+_CUP, _PINCH_CENTRE, _CAMERA = ToolPoint.CUP, ToolPoint.PINCH_CENTRE, ToolPoint.CAMERA
 #: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6),
 #: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
 ENTRY_SIZE = 42
@@ -397,11 +397,11 @@ class Abstraction(LeafSystem):
         d.q_act = q_f  # this tick's own array (Eval returns a copy)
         fk.update(q_f.tolist())
         kind = p.tool_kind
-        if kind == TOOL_CUP:
+        if kind == _CUP:
             p_PT = fk.cup_lip(p.tool_finger, p.tool_cup)
-        elif kind == TOOL_PINCH:
+        elif kind == _PINCH_CENTRE:
             p_PT = fk.pinch_centre(p.pinch_weights_list)
-        elif kind == TOOL_CAMERA:
+        elif kind == _CAMERA:
             p_PT = _CAMERA_IN_P
         else:
             p_PT = _ZERO3

@@ -53,9 +53,6 @@ from drake_kitting.config.phases import CAMERA_FEATURES
 from drake_kitting.controller.parameters import (
     DONE,
     FAILED,
-    FINISH_ARM,
-    FINISH_BOTH,
-    FINISH_HAND,
     REASON_ABOVE_TARGET,
     REASON_BELOW_TARGET,
     REASON_FINGER_STUCK,
@@ -68,12 +65,15 @@ from drake_kitting.controller.parameters import (
     REASON_VACUUM_LOST,
     RUNNING,
     STATUS_NAMES,
+    Finish,
     Reference,
 )
 from drake_kitting.robot import hand_geometry as hg
 
 _EPS_T = 1e-9  # s: tick times are sums of periods; compare durations with this slack
 _DID_NOTHING = EventStatus.DidNothing()  # returned by value: one object serves every tick
+# For the tick: a global is read faster than an enum's member.
+_BY_BOTH, _BY_ARM, _BY_HAND = Finish.BOTH, Finish.ARM, Finish.HAND
 
 #: A guarded descent may end at most this far [m] above or below its target (module docstring).
 DESCENT_TOLERANCE = 0.008
@@ -205,11 +205,11 @@ class GoalJudgement(LeafSystem):
             if sealed is not None and not _all_sealed(sealed, p.hold_vacuum_index):
                 outcome = (FAILED, REASON_VACUUM_LOST)
             else:
-                if p.finish == FINISH_BOTH:
+                if p.finish == _BY_BOTH:
                     finished = arm_rest and hand_rest
-                elif p.finish == FINISH_ARM:
+                elif p.finish == _BY_ARM:
                     finished = arm_rest
-                elif p.finish == FINISH_HAND:
+                elif p.finish == _BY_HAND:
                     finished = hand_rest
                 else:
                     finished = arm_rest or hand_rest

@@ -60,10 +60,6 @@ class Reference(enum.IntEnum):
     PICK_BY_VIEW = 7
 
 
-#: offset_frame codes.
-OFFSET_REFERENCE, OFFSET_PART, OFFSET_WORLD = 0, 1, 2
-
-
 class RdFrame(enum.IntEnum):
     """The axes r_d is given in: the phase's ``r_d_frame`` upper-cased (``phases.R_D_FRAMES``);
     WORLD is 0, so ``if p.r_d_frame`` asks whether r_d needs turning."""
@@ -74,16 +70,24 @@ class RdFrame(enum.IntEnum):
     PLACE = 3
 
 
-# Tool point kinds.
-TOOL_PALM, TOOL_CUP, TOOL_PINCH, TOOL_CAMERA = 0, 1, 2, 3
-# Finishing rules of the goal judgement.
-FINISH_BOTH, FINISH_ARM, FINISH_HAND, FINISH_EITHER = 0, 1, 2, 3
-_FINISH_CODES = {
-    "both": FINISH_BOTH,
-    "arm": FINISH_ARM,
-    "hand": FINISH_HAND,
-    "either": FINISH_EITHER,
-}
+class ToolPoint(enum.IntEnum):
+    """Where the tool point is: the phase's ``tool_point`` upper-cased (``phases.TOOL_POINTS``),
+    CUP for any of ``hand_geometry.cup_names()`` (which cup: ``tool_finger``, ``tool_cup``)."""
+
+    PALM = 0
+    CUP = 1
+    PINCH_CENTRE = 2
+    CAMERA = 3
+
+
+class Finish(enum.IntEnum):
+    """The goal judgement's finishing rule: the phase's ``finish`` upper-cased
+    (``phases.FINISH_RULES``)."""
+
+    BOTH = 0
+    ARM = 1
+    HAND = 2
+    EITHER = 3
 
 
 @dataclass
@@ -180,7 +184,7 @@ class PhaseParameters:
     #: The view phase's offset (pick_by_view).
     X_view_offset: RigidTransform
     offset_in_part: bool
-    tool_kind: int
+    tool_kind: ToolPoint
     tool_finger: int
     tool_cup: int
     #: Weights of the large-cup lips averaged into the pinch centre (sum 1).
@@ -197,7 +201,7 @@ class PhaseParameters:
     min_duration: float
     settle_time: float
     timeout: float
-    finish: int
+    finish: Finish
     #: offset_frame: world (the offset's translation along the world axes).
     offset_in_world: bool = False
     #: The mark's frame is turned by the part's grasp yaw (reference mark, place_by_mark).
@@ -238,16 +242,12 @@ class PhaseParameters:
         k_fd = np.array(phase.k_fd, dtype=float)
         k_ff = np.array(phase.k_ff, dtype=float)
         tool_finger = tool_cup = -1
-        if phase.tool_point == "palm":
-            kind = TOOL_PALM
-        elif phase.tool_point == "camera":
-            kind = TOOL_CAMERA
-        elif phase.tool_point == "pinch_centre":
-            kind = TOOL_PINCH
-        else:
-            kind = TOOL_CUP
+        if phase.tool_point in hg.cup_names():
+            tool_point = ToolPoint.CUP
             k = hg.cup_names().index(phase.tool_point)
             tool_finger, tool_cup = divmod(k, hg.CUPS_PER_FINGER)
+        else:
+            tool_point = ToolPoint[phase.tool_point.upper()]
         weights = np.asarray(phase.pinch_weights, dtype=float)
         weights = weights / weights.sum()
         return cls(
@@ -280,7 +280,7 @@ class PhaseParameters:
             grip_sides=tuple(tuple(f - 1 for f in side) for side in phase.grip_sides if side),
             offset_in_part=phase.offset_frame == "part",
             offset_in_world=phase.offset_frame == "world",
-            tool_kind=kind,
+            tool_kind=tool_point,
             tool_finger=tool_finger,
             tool_cup=tool_cup,
             pinch_weights=weights,
@@ -299,7 +299,7 @@ class PhaseParameters:
             min_duration=float(phase.min_duration),
             settle_time=float(phase.settle_time),
             timeout=float(phase.timeout),
-            finish=_FINISH_CODES[phase.finish],
+            finish=Finish[phase.finish.upper()],
             use_fh=bool(np.any(K_fh)),
             use_xa=bool(np.any(K_xa)) and (phase.reference != "none" or phase.i_VFB == 1),
             use_hv=phase.is_hv == 1,
