@@ -149,6 +149,20 @@ def _params_arg(value, seeds=(), option: str = "--params"):
     return overlay
 
 
+def _check_executor(args) -> None:
+    """``--workers K`` (K >= 1) or ``--scheduler ADDRESS`` (well-formed), not both."""
+    from drake_kitting.kitting.montecarlo import check_scheduler_address
+
+    if args.workers is not None:
+        _at_least(args.workers, 1, "--workers")
+        if args.scheduler is not None:
+            raise InputError(
+                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
+            )
+    if args.scheduler is not None:
+        check_scheduler_address(args.scheduler)
+
+
 def _write_json(path, records) -> None:
     Path(path).write_text(json.dumps([r.as_json() for r in records], indent=2))
 
@@ -266,7 +280,6 @@ def _cmd_montecarlo(args) -> int:
 
     from drake_kitting.config.part import list_parts
     from drake_kitting.kitting.montecarlo import (
-        check_scheduler_address,
         connect_scheduler,
         montecarlo_keys,
         plot_histograms,
@@ -283,15 +296,8 @@ def _cmd_montecarlo(args) -> int:
 
     # Every input is checked before anything is simulated (and before any connection).
     _at_least(args.trials, 1, "--trials")
-    if args.workers is not None:
-        _at_least(args.workers, 1, "--workers")
-        if args.scheduler is not None:
-            raise InputError(
-                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
-            )
+    _check_executor(args)
     _seed(args.seed)
-    if args.scheduler is not None:
-        check_scheduler_address(args.scheduler)
     parts = list_parts() if args.part == "all" else [args.part]
     for p in parts:
         _part_arg(p)
@@ -361,7 +367,6 @@ def _cmd_generalize(args) -> int:
 
     from drake_kitting.kitting import generalize
     from drake_kitting.kitting.montecarlo import (
-        check_scheduler_address,
         connect_scheduler,
         summarize,
     )
@@ -384,14 +389,7 @@ def _cmd_generalize(args) -> int:
     methods = list(known) if args.method == "all" else [args.method]
     _at_least(args.parts, 1, "--parts")
     _seed(args.seed)
-    if args.workers is not None:
-        _at_least(args.workers, 1, "--workers")
-        if args.scheduler is not None:
-            raise InputError(
-                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
-            )
-    if args.scheduler is not None:
-        check_scheduler_address(args.scheduler)
+    _check_executor(args)
     _out_path(args.json, "--json")
     _out_path(args.plot, "--plot")
     keep = Path(args.keep_parts) if args.keep_parts is not None else None
@@ -525,7 +523,7 @@ def _cmd_tune(args) -> int:
 
     from drake_kitting.config.search import load_search_space, search_space_path
     from drake_kitting.kitting import tune
-    from drake_kitting.kitting.montecarlo import check_scheduler_address, connect_scheduler
+    from drake_kitting.kitting.montecarlo import connect_scheduler
 
     # Every input is checked before anything is simulated (and before any connection).
     path = search_space_path(args.task)
@@ -536,14 +534,7 @@ def _cmd_tune(args) -> int:
     _at_least(args.trials, 1, "--trials")
     _seed(args.seed)
     _positive(args.max_error, "--max-error")
-    if args.workers is not None:
-        _at_least(args.workers, 1, "--workers")
-        if args.scheduler is not None:
-            raise InputError(
-                CMDLINE, "--workers", "not with --scheduler (the cluster's workers run the trials)"
-            )
-    if args.scheduler is not None:
-        check_scheduler_address(args.scheduler)
+    _check_executor(args)
     for value, option in ((args.plot, "--plot"), (args.out, "--out"), (args.study, "--study")):
         _out_path(value, option)
     directory = Path(tempfile.mkdtemp(prefix="drake_kitting_tune_"))
