@@ -80,6 +80,7 @@ def _space(**param) -> dict:
         ({"field": "offset"}, "parameters[0].field", "give an index or scale"),
         ({"field": "offset", "index": 6, "low": 0, "high": 0.1}, "parameters[0].index", "< 6"),
         ({"index": 1}, "parameters[0].index", "is a number, not a vector"),
+        ({"low": 1.3, "high": 2.0}, "parameters[0].low", "must hold the library's value 1.2"),
         ({"zz": 1}, "parameters[0].zz", "unknown key"),
         (
             {"phases": ["view_part_large_cup", "approach_pick_by_view_large_cup"]},

@@ -25,8 +25,8 @@
 
 A parameter names one value that moves every phase it lists alike: ``scale: false`` (default)
 sets a scalar field (or the ``index`` entry of a vector) to the value; ``scale: true`` multiplies
-the library's value (a whole vector or gain matrix) by it. The library's own values are the
-point ``value = library value`` (``scale``: 1), where a search starts (``kitting/tune.py``).
+the library's value (a whole vector or gain matrix) by it. The library's own values (``scale``:
+1) are where a search starts (``kitting/tune.py``), so every range must hold them.
 Every problem (an unknown phase or field, an empty range, a range whose ends make an invalid
 phase) is an InputError naming the file and the field.
 """
@@ -100,14 +100,12 @@ class SearchSpace:
         return load_task(self.task_file)
 
     def baseline(self, task: Task) -> dict[str, float]:
-        """Each parameter's value at the library's own phases (``scale``: 1), clipped into its
-        range (a library value outside the range is where the search cannot start)."""
+        """Each parameter's value at the library's own phases (``scale``: 1); every range holds
+        it (checked at load), so that a search starts from the hand-set point."""
         phases = dict(task.phases)
-        out = {}
-        for p in self.parameters:
-            value = 1.0 if p.scale else _entry(phases[p.phases[0]], p)
-            out[p.name] = min(max(value, p.low), p.high)
-        return out
+        return {
+            p.name: 1.0 if p.scale else _entry(phases[p.phases[0]], p) for p in self.parameters
+        }
 
     def overlay(self, task: Task, values: dict[str, float]) -> dict[str, dict]:
         """The overlay's ``phases`` (``config/params.py``) that put ``values`` into ``task``."""
@@ -187,6 +185,14 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
                 f"the phases' library values of {p.field} differ ({sorted(values)}): a value "
                 f"set alike would move them from different points; use scale: true",
             )
+    start = 1.0 if p.scale else _entry(dict(task.phases)[p.phases[0]], p)
+    if not p.low <= start <= p.high:
+        raise InputError(
+            file,
+            f"{where}.low",
+            f"the range [{p.low}, {p.high}] must hold the library's value {start} "
+            f"(the search starts there)",
+        )
 
 
 def load_search_space(path: str | Path) -> SearchSpace:

@@ -13,3 +13,9 @@ parameters:
   - {name: slide_force_gain, phases: [slide_into_guide_corner_large_cup], field: K_fh, scale: true, low: 0.5, high: 2.0, log: true}
   - {name: slide_eps_arm, phases: [slide_into_guide_corner_large_cup], field: eps_arm, low: 0.006, high: 0.03, log: true}
   - {name: slide_settle_time, phases: [slide_into_guide_corner_large_cup], field: settle_time, low: 0.01, high: 0.1, log: true}
+  - {name: view_gain, phases: [view_part_large_cup, approach_pick_by_view_large_cup], field: K_xa, scale: true, low: 0.7, high: 2.5, log: true}
+  - {name: view_d_max, phases: [view_part_large_cup, approach_pick_by_view_large_cup], field: d_max, low: 0.0, high: 15.0}
+  - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}
+  - {name: transfer_gain, phases: [approach_place_large_cup], field: K_xa, scale: true, low: 0.7, high: 2.5, log: true}
+  - {name: transfer_d_max, phases: [approach_place_large_cup], field: d_max, low: 0.0, high: 15.0}
+  - {name: release_time, phases: [release_suction], field: min_duration, low: 0.04, high: 0.15, log: true}

@@ -10,3 +10,6 @@ parameters:
   - {name: mark_eps_arm, phases: [align_to_guide_mark_pinch_2], field: eps_arm, low: 0.002, high: 0.012, log: true}
   - {name: mark_settle_time, phases: [align_to_guide_mark_pinch_2], field: settle_time, low: 0.01, high: 0.1, log: true}
   - {name: seat_v_max, phases: [descend_to_seat_by_mark_pinch_2], field: v_max, low: 0.05, high: 0.2, log: true}
+  - {name: view_gain, phases: [view_part_pinch_2, approach_pick_by_view_pinch_2], field: K_xa, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}
+  - {name: release_time, phases: [release_pinch_2], field: min_duration, low: 0.08, high: 0.3, log: true}

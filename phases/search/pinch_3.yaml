@@ -12,3 +12,6 @@ parameters:
   - {name: slide_speed, phases: [slide_to_guide_side_pinch_3, slide_along_guide_side_over_floor_pinch_3], field: r_d, scale: true, low: 0.5, high: 2.0, log: true}
   - {name: slide_force_gain, phases: [slide_to_guide_side_pinch_3, slide_along_guide_side_over_floor_pinch_3], field: K_fh, scale: true, low: 0.5, high: 2.0, log: true}
   - {name: slide_settle_time, phases: [slide_along_guide_side_over_floor_pinch_3], field: settle_time, low: 0.02, high: 0.2, log: true}
+  - {name: view_gain, phases: [view_part_pinch_3, approach_pick_by_view_pinch_3], field: K_xa, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}
+  - {name: release_time, phases: [release_pinch_3], field: min_duration, low: 0.08, high: 0.3, log: true}
