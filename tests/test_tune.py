@@ -258,3 +258,69 @@ def test_tune_runs_resumes_and_writes_an_overlay_that_kits(tmp_path, capsys):
     assert set(overlay.phases) <= set(load_task(task_file("small_suction")).phase_names)
     assert main(["run", "--part", "resin_part_1cm", "--params", str(out)]) == 0
     assert "success" in capsys.readouterr().out
+
+
+# --- the handling rules' constants --------------------------------------------------------------
+
+
+def test_an_overlay_changes_a_handling_rule(tmp_path):
+    """``rules: design_acceleration`` moves the squeeze rule: the brass block's holding phases
+    squeeze as the rule says for 10 m/s² instead of 5 (harder)."""
+    from drake_kitting.config.part import load_part
+    from drake_kitting.controller.handling import squeeze_scale
+
+    overlay = load_params(_write(tmp_path, "r.yaml", {"rules": {"design_acceleration": 10.0}}))
+    assert overlay.phases == {} and overlay.rules.design_acceleration == 10.0
+    part, task = load_part("brass_block"), load_task(task_file("pinch_3"))
+    plain = dict(resolve(TrialSpec(part="brass_block")).task.phases)["lift_pinch_3"]
+    tuned = dict(resolve(TrialSpec(part="brass_block", params=overlay)).task.phases)["lift_pinch_3"]
+    mu = part.contact.mu_dynamic
+    want = squeeze_scale(task, part.mass, mu, overlay.rules) / squeeze_scale(task, part.mass, mu)
+    assert max(tuned.f_fng_ref) / max(plain.f_fng_ref) == pytest.approx(want)
+    assert want > 1.1
+
+
+@pytest.mark.parametrize(
+    "rules, field, words",
+    [
+        ({"design_acceleration": 0}, "rules.design_acceleration", "must be > 0"),
+        ({"safety_factor": 0.5}, "rules.safety_factor", "must be >= 1.0"),
+        ({"a_min": 40.0}, "rules.a_min", "must be <= a_max"),
+        ({"squeeze": 1}, "rules.squeeze", "unknown key"),
+    ],
+)
+def test_a_bad_rule_names_the_file_and_field(tmp_path, rules, field, words):
+    path = _write(tmp_path, "r.yaml", {"rules": rules})
+    with pytest.raises(InputError) as e:
+        load_params(path)
+    assert e.value.field == field and words in e.value.message, str(e.value)
+
+
+@pytest.mark.parametrize(
+    "param, field, words",
+    [
+        ({"rule": "squeeze"}, "parameters[0].rule", "unknown rule"),
+        (
+            {"rule": "design_acceleration", "phases": ["lift_pinch_3"]},
+            "parameters[0].rule",
+            "no phases",
+        ),
+        (
+            {"rule": "design_acceleration", "low": 6.0, "high": 9.0},
+            "parameters[0].low",
+            "library's value 5.0",
+        ),
+        (
+            {"rule": "safety_factor", "low": 0.5, "high": 3.0},
+            "parameters[0].low.safety_factor",
+            "must be >= 1.0",
+        ),
+        ({}, "parameters[0].field", "missing required field"),
+    ],
+)
+def test_a_bad_rule_parameter_names_the_file_and_field(tmp_path, param, field, words):
+    p = {"name": "x", "low": 4.0, "high": 8.0, **param}
+    path = _write(tmp_path, "space.yaml", {"task": "pinch_3", "parameters": [p]})
+    with pytest.raises(InputError) as e:
+        load_search_space(path)
+    assert e.value.field == field and words in e.value.message, str(e.value)

@@ -3,13 +3,13 @@
 Files are parsed with a ``yaml.SafeLoader`` (plain data only: no tag constructs an object; a key
 given twice in one mapping is an error, not a silent overwrite) and converted with Drake's
 ``yaml_load_typed`` (the ``examples/hardware_sim`` pattern). Drake's own errors do not say
-*where* a value is wrong, so before handing the data to Drake we walk it against the dataclass' type hints and report the exact field path
-(``phases[3].eps_arm``) for unknown keys, missing required fields, wrong types, wrong shapes
-and non-finite numbers (written by hand because Drake 1.51.1's messages name no path: an unknown
-key gives "The fields ['zz'] were unknown to the schema", a list for a float "Expected a <class
-'float'> value for 'x'", a string for a float a bare "could not convert string to float", and
-a NaN passes). After conversion, per-field constraints declared in
-``dataclasses.field(metadata=...)`` are checked:
+*where* a value is wrong, so before handing the data to Drake we walk it against the
+dataclass' type hints and report the exact field path (``phases[3].eps_arm``) for unknown keys,
+missing required fields, wrong types, wrong shapes and non-finite numbers. Written by hand
+because Drake 1.51.1's messages name no path: an unknown key gives "The fields ['zz'] were
+unknown to the schema", a list for a float "Expected a <class 'float'> value for 'x'", a string
+for a float a bare "could not convert string to float", and a NaN passes. After conversion,
+per-field constraints declared in ``dataclasses.field(metadata=...)`` are checked:
 
 * ``required=True``: the key must be present in the YAML;
 * ``shape=(n,)`` or ``shape=((n, m), ...)``: allowed list shapes (a ``6`` also accepts a scalar

@@ -12,6 +12,8 @@ notebook take it (``--params FILE``, ``TrialSpec(params=load_params(FILE))``). F
     phases:
       approach_place_large_cup: {v_max: 1.2, d_max: 6.0}
       slide_into_guide_corner_large_cup: {K_xa: [4, 4, 0, 0, 0, 0]}
+    rules:                    # optional: the handling rules' constants (HandlingRules)
+      design_acceleration: 8.0
 
 Each phase named must be in the phase library (``library:``, relative to the file; default
 ``phases/library.yaml``), and each of its fields is checked as a library phase's is, with the
@@ -26,7 +28,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from drake_kitting.config.loading import from_data, read_yaml
+from drake_kitting.config.loading import from_data, num, read_yaml
 from drake_kitting.config.phases import (
     DEFAULT_LIBRARY,
     Phase,
@@ -36,7 +38,25 @@ from drake_kitting.config.phases import (
 )
 from drake_kitting.errors import InputError
 
-_KEYS = ("description", "library", "tuned_on", "phases")
+_KEYS = ("description", "library", "tuned_on", "phases", "rules")
+
+
+@dataclass
+class HandlingRules:
+    """The handling rules' constants (``controller/handling.py``, which documents them); an
+    overlay's ``rules:`` may change some (e.g. tuned by ``drake-kitting tune``)."""
+
+    #: The squeeze rule's largest acceleration of a held part [m/s²].
+    design_acceleration: float = num(5.0, positive=True)
+    #: The squeeze and torsion rules' safety factor on friction.
+    safety_factor: float = num(2.0, min=1.0)
+    #: The hand's largest squeeze, as a multiple of the library's (the pads' push-in range).
+    max_scale: float = num(4.0, min=1.0)
+    #: The acceleration rule's design tilt of a cup's mount [rad].
+    design_tilt: float = num(0.1, positive=True, max=0.35)
+    #: The acceleration rule's limits [m/s²].
+    a_min: float = num(1.0, positive=True)
+    a_max: float = num(30.0, positive=True)
 
 
 @dataclass
@@ -57,6 +77,7 @@ class ParamsOverlay:
     file: str
     phases: dict
     tuned_on: TunedOn = dataclasses.field(default_factory=TunedOn)
+    rules: HandlingRules = dataclasses.field(default_factory=HandlingRules)
 
     def apply(self, task: Task) -> Task:
         """``task`` with the overlay's values in the phases it names (each checked again)."""
@@ -89,8 +110,13 @@ def params_from_data(data, file, library: dict[str, Phase] | None = None) -> Par
             raise InputError(file, "library", f"expected a file name, got {lib!r}")
         library = load_phase_library(Path(file).parent / lib if lib else DEFAULT_LIBRARY)
     tuned_on = from_data(data.get("tuned_on") or {}, TunedOn, file, "tuned_on")
-    phases = data.get("phases")
-    if not isinstance(phases, dict) or not phases:
+    rules = from_data(data.get("rules") or {}, HandlingRules, file, "rules")
+    if rules.a_min > rules.a_max:
+        raise InputError(
+            file, "rules.a_min", f"must be <= a_max ({rules.a_max}), got {rules.a_min}"
+        )
+    phases = data.get("phases") or {}
+    if not isinstance(phases, dict) or not (phases or data.get("rules")):
         raise InputError(file, "phases", "expected a non-empty mapping of phase name → fields")
     fields = {f.name for f in dataclasses.fields(Phase)}
     checked = {}
@@ -104,7 +130,7 @@ def params_from_data(data, file, library: dict[str, Phase] | None = None) -> Par
             if key not in fields:
                 raise InputError(file, f"{where}.{key}", "unknown phase parameter")
         checked[name] = dict(body)
-    overlay = ParamsOverlay(file=str(file), phases=checked, tuned_on=tuned_on)
+    overlay = ParamsOverlay(file=str(file), phases=checked, tuned_on=tuned_on, rules=rules)
     for name in checked:  # every value checked now, before any trial is built
         overlay.phase(name, library[name])
     return overlay
@@ -115,7 +141,9 @@ def load_params(path: str | Path) -> ParamsOverlay:
     return params_from_data(read_yaml(path), path)
 
 
-def overlay_yaml(phases: dict, tuned_on: TunedOn | None = None, description: str = "") -> str:
+def overlay_yaml(
+    phases: dict, tuned_on: TunedOn | None = None, description: str = "", rules: dict | None = None
+) -> str:
     """The text of an overlay file (what :func:`load_params` reads)."""
     import yaml
 
@@ -124,5 +152,7 @@ def overlay_yaml(phases: dict, tuned_on: TunedOn | None = None, description: str
         data["description"] = description
     if tuned_on is not None:
         data["tuned_on"] = dataclasses.asdict(tuned_on)
+    if rules:
+        data["rules"] = rules
     data["phases"] = phases
     return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)

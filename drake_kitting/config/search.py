@@ -23,7 +23,13 @@
         low: -0.03
         high: -0.01
 
-A parameter names one value that moves every phase it lists alike: ``scale: false`` (default)
+      - name: squeeze_design_acceleration
+        rule: design_acceleration  # a handling rule's constant (config/params.py: HandlingRules)
+        low: 5.0
+        high: 12.0
+
+A parameter names one value that moves every phase it lists alike (or one constant of the
+handling rules, ``rule``): ``scale: false`` (default)
 sets a scalar field (or the ``index`` entry of a vector) to the value; ``scale: true`` multiplies
 the library's value (a whole vector or gain matrix) by it. The library's own values (``scale``:
 1) are where a search starts (``kitting/tune.py``), so every range must hold them.
@@ -37,7 +43,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from drake_kitting.config.loading import load_yaml_dataclass, num, required
+from drake_kitting.config.loading import from_data, load_yaml_dataclass, num, required
+from drake_kitting.config.params import HandlingRules
 from drake_kitting.config.phases import (
     GAIN6_FIELDS,
     Phase,
@@ -71,14 +78,16 @@ class SearchParameter:
     """One searched value (see the module docstring)."""
 
     name: str = required("")
-    phases: list[str] = required([])
+    phases: list[str] = dataclasses.field(default_factory=list)
+    #: Instead of phases and a field: a handling rule's constant (``config/params.py``).
+    rule: str = ""
     low: float = required(0.0)
     high: float = required(0.0)
     log: bool = False
     scale: bool = False
     index: int = num(-1, min=-1)
     # Named last: the class attribute ``field`` would hide dataclasses.field below it.
-    field: str = required("")
+    field: str = ""
 
 
 @dataclass
@@ -100,12 +109,13 @@ class SearchSpace:
         return load_task(self.task_file)
 
     def baseline(self, task: Task) -> dict[str, float]:
-        """Each parameter's value at the library's own phases (``scale``: 1); every range holds
-        it (checked at load), so that a search starts from the hand-set point."""
-        phases = dict(task.phases)
-        return {
-            p.name: 1.0 if p.scale else _entry(phases[p.phases[0]], p) for p in self.parameters
-        }
+        """Each parameter's value at the library's own phases (``scale``: 1) and rules; every
+        range holds it (checked at load), so that a search starts from the hand-set point."""
+        return {p.name: _start(task, p) for p in self.parameters}
+
+    def rules(self, values: dict[str, float]) -> dict[str, float]:
+        """The overlay's ``rules`` (``config/params.py``) that ``values`` give."""
+        return {p.rule: float(values[p.name]) for p in self.parameters if p.rule}
 
     def overlay(self, task: Task, values: dict[str, float]) -> dict[str, dict]:
         """The overlay's ``phases`` (``config/params.py``) that put ``values`` into ``task``."""
@@ -117,6 +127,13 @@ class SearchSpace:
                 current = fields.get(p.field, getattr(phases[name], p.field))
                 fields[p.field] = _moved(current, p, float(values[p.name]))
         return out
+
+
+def _start(task: Task, p: SearchParameter) -> float:
+    """``p``'s value at the library's phases and the rules' own constants."""
+    if p.rule:
+        return float(getattr(HandlingRules(), p.rule))
+    return 1.0 if p.scale else _entry(dict(task.phases)[p.phases[0]], p)
 
 
 def _entry(phase: Phase, p: SearchParameter) -> float:
@@ -146,7 +163,17 @@ def _moved(current, p: SearchParameter, value: float):
 
 def _check(p: SearchParameter, k: int, task: Task, file) -> None:
     where = f"parameters[{k}]"
+    if p.rule:
+        rules = [f.name for f in dataclasses.fields(HandlingRules)]
+        if p.phases or p.field or p.scale or p.index >= 0:
+            raise InputError(file, f"{where}.rule", "a rule takes no phases, field, scale or index")
+        if p.rule not in rules:
+            raise InputError(file, f"{where}.rule", f"unknown rule (one of {', '.join(rules)})")
+        _check_range(p, task, where, file)
+        return
     names = task.phase_names
+    if not p.field:
+        raise InputError(file, f"{where}.field", "missing required field (or give a rule)")
     if not p.phases:
         raise InputError(file, f"{where}.phases", "needs at least one phase")
     for j, name in enumerate(p.phases):
@@ -170,10 +197,6 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
     else:
         known = ", ".join((*SCALAR_FIELDS, *VECTOR_FIELDS, *GAIN6_FIELDS))
         raise InputError(file, f"{where}.field", f"not a numeric phase parameter (one of {known})")
-    if not p.low < p.high:
-        raise InputError(file, f"{where}.high", f"empty range: low {p.low} >= high {p.high}")
-    if p.log and not p.low > 0:
-        raise InputError(file, f"{where}.low", f"a log range needs low > 0, got {p.low}")
     if p.scale and p.index >= 0:
         raise InputError(file, f"{where}.scale", "either scale or index, not both")
     if not p.scale:
@@ -185,7 +208,15 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
                 f"the phases' library values of {p.field} differ ({sorted(values)}): a value "
                 f"set alike would move them from different points; use scale: true",
             )
-    start = 1.0 if p.scale else _entry(dict(task.phases)[p.phases[0]], p)
+    _check_range(p, task, where, file)
+
+
+def _check_range(p: SearchParameter, task: Task, where: str, file) -> None:
+    if not p.low < p.high:
+        raise InputError(file, f"{where}.high", f"empty range: low {p.low} >= high {p.high}")
+    if p.log and not p.low > 0:
+        raise InputError(file, f"{where}.low", f"a log range needs low > 0, got {p.low}")
+    start = _start(task, p)
     if not p.low <= start <= p.high:
         raise InputError(
             file,
@@ -220,6 +251,8 @@ def load_search_space(path: str | Path) -> SearchSpace:
             if not math.isfinite(getattr(p, end)):
                 raise InputError(path, f"parameters[{k}].{end}", "must be finite")
             values = {**base, p.name: getattr(p, end)}
+            if p.rule:
+                from_data(space.rules(values), HandlingRules, path, f"parameters[{k}].{end}")
             for phase_name, fields in space.overlay(task, values).items():
                 if phase_name not in p.phases:
                     continue

@@ -43,21 +43,23 @@ from __future__ import annotations
 
 import math
 
+from drake_kitting.config.params import HandlingRules
 from drake_kitting.robot import hand_geometry as hg
 
 GRAVITY = 9.81
-#: The largest acceleration of a held part the rule designs for [m/s²]: the pinch test lifts
-#: the PCB at 5 m/s² (tests/test_pinch.py).
-DESIGN_ACCELERATION = 5.0
-#: Safety factor on the friction the squeeze must hold.
-SAFETY_FACTOR = 2.0
-#: The hand's largest squeeze, as a multiple of the library's: the pads' push-in range.
-MAX_SCALE = 4.0
-#: The acceleration rule's design tilt of a cup's mount [rad] (its range is ±0.35).
-DESIGN_TILT = 0.1
-#: The acceleration rule's limits [m/s²]: the slowest it asks for, and "no limit" for parts
-#: whose centre of mass sits right under the cup.
-A_MIN, A_MAX = 1.0, 30.0
+#: The rules' constants (``config/params.py: HandlingRules``; an overlay's ``rules:`` changes
+#: them). The squeeze rule designs for the largest acceleration of a held part [m/s²]: the pinch
+#: test lifts the PCB at 5 m/s² (tests/test_pinch.py); a safety factor on the friction the
+#: squeeze must hold; the hand's largest squeeze as a multiple of the library's (the pads'
+#: push-in range). The acceleration rule's design tilt of a cup's mount [rad] (its range is
+#: ±0.35) and its limits [m/s²]: the slowest it asks for, and "no limit" for parts whose centre
+#: of mass sits right under the cup.
+RULES = HandlingRules()
+DESIGN_ACCELERATION = RULES.design_acceleration
+SAFETY_FACTOR = RULES.safety_factor
+MAX_SCALE = RULES.max_scale
+DESIGN_TILT = RULES.design_tilt
+A_MIN, A_MAX = RULES.a_min, RULES.a_max
 
 
 def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:
@@ -71,30 +73,36 @@ def library_squeeze(task) -> float:
     return hg.PUSH_STIFFNESS * max((max(p.f_fng_ref) for _, p in task.phases), default=0.0)
 
 
-def squeeze_scale(task, mass: float, mu_part: float) -> float:
+def squeeze_scale(task, mass: float, mu_part: float, rules: HandlingRules = RULES) -> float:
     """s, the multiple of the task's squeeze a part of ``mass`` [kg] and dynamic friction
-    ``mu_part`` needs (the module's rule); 1 for a task that holds no grip."""
+    ``mu_part`` needs (the module's rule, with ``rules``' constants); 1 for a task that holds
+    no grip."""
     n0 = library_squeeze(task)
     if n0 <= 0.0:
         return 1.0
-    need = SAFETY_FACTOR * mass * (GRAVITY + DESIGN_ACCELERATION)
+    need = rules.safety_factor * mass * (GRAVITY + rules.design_acceleration)
     s = need / (2.0 * pad_part_friction(mu_part) * n0)
-    return min(max(s, 1.0), MAX_SCALE)
+    return min(max(s, 1.0), rules.max_scale)
 
 
 def hold_acceleration(
-    mass: float, com_below_lip: float, com_offset: float, mu_part: float, cup: int
+    mass: float,
+    com_below_lip: float,
+    com_offset: float,
+    mu_part: float,
+    cup: int,
+    rules: HandlingRules = RULES,
 ) -> float:
     """a_hold [m/s²], the acceleration rule for a part of ``mass`` [kg] held by cup ``cup`` (0
     large, 1 small) with its centre of mass ``com_below_lip`` [m] below the lip and
-    ``com_offset`` [m] off the cup's axis (the module's rule)."""
-    limits = [A_MAX]
+    ``com_offset`` [m] off the cup's axis (the module's rule, with ``rules``' constants)."""
+    limits = [rules.a_max]
     if com_below_lip > 0.0:
-        limits.append(hg.TILT_STIFFNESS * DESIGN_TILT / (mass * com_below_lip))
+        limits.append(hg.TILT_STIFFNESS * rules.design_tilt / (mass * com_below_lip))
     if com_offset > 0.0:
         torsion = pad_part_friction(mu_part) * hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]
-        limits.append(torsion / (SAFETY_FACTOR * mass * com_offset))
-    return max(A_MIN, min(limits))
+        limits.append(torsion / (rules.safety_factor * mass * com_offset))
+    return max(rules.a_min, min(limits))
 
 
 def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:

@@ -29,7 +29,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource, VectorLogSink
 
 from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
-from drake_kitting.config.params import ParamsOverlay
+from drake_kitting.config.params import HandlingRules, ParamsOverlay
 from drake_kitting.config.part import SUCTION_METHODS, PartSpec, grasp_pose_in_part, load_part
 from drake_kitting.config.phases import Task, load_task
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
@@ -41,6 +41,7 @@ from drake_kitting.controller.diagram import (
 )
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
+    RULES,
     hold_acceleration,
     pinch_across_seat_y,
     squeeze_scale,
@@ -254,15 +255,15 @@ def place_touch_up(part: PartSpec) -> RigidTransform:
     return RigidTransform(R, [x, y, 0.0]).inverse()
 
 
-def grip_scale(task, part: PartSpec) -> float:
+def grip_scale(task, part: PartSpec, rules: HandlingRules = RULES) -> float:
     """The multiple of the task's squeeze that kits ``part``: its file's ``grip_scale`` if it
     gives one (a user's override), else the squeeze rule from its mass and friction."""
     if part.grip_scale is not None:
         return part.grip_scale
-    return squeeze_scale(task, part.mass, part.contact.mu_dynamic)
+    return squeeze_scale(task, part.mass, part.contact.mu_dynamic, rules)
 
 
-def hold_acceleration_for(part: PartSpec) -> float:
+def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float:
     """The acceleration rule (``controller/handling.py``) for a suction part: its centre of mass
     below the lip and off the cup's axis, from its file's grasp point and mass properties."""
     com = np.asarray(part.com, dtype=float)
@@ -270,7 +271,7 @@ def hold_acceleration_for(part: PartSpec) -> float:
     cup = 0 if part.grasp_method == "large_suction" else 1
     below = float(g[2] - com[2])
     offset = float(np.hypot(*(g[0:2] - com[0:2])))
-    return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup)
+    return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup, rules)
 
 
 @dataclass
@@ -304,11 +305,12 @@ def resolve(
     the spec's faults came from."""
     part = part or load_part(spec.part)
     task = task or load_task(spec.task or part_task_path(part))
+    rules = RULES
     if spec.params is not None:
-        task = spec.params.apply(task)
-    task = task.with_grip_scale(grip_scale(task, part))
+        task, rules = spec.params.apply(task), spec.params.rules
+    task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
-        task = task.with_hold_acceleration(hold_acceleration_for(part))
+        task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()
     scenario = _scenario_for(spec, part)

@@ -183,7 +183,9 @@ def run_tune(
         trial = study.ask(distributions)
         values = {p.name: trial.params[p.name] for p in space.parameters}
         overlay = params_from_data(
-            {"phases": space.overlay(task, values)}, f"<tune configuration {trial.number}>", library
+            {"phases": space.overlay(task, values), "rules": space.rules(values)},
+            f"<tune configuration {trial.number}>",
+            library,
         )
         records = run_montecarlo(
             parts,
@@ -271,7 +273,10 @@ def write_overlay(path, study, trial, space: SearchSpace) -> None:
         f"error p95 {trial.values[1]:.3f} mm, success "
         f"{100 * trial.user_attrs.get('success', 0):.1f} % on the tuning draws"
     )
-    Path(path).write_text(overlay_yaml(space.overlay(space.task, values), tuned_on, description))
+    text = overlay_yaml(
+        space.overlay(space.task, values), tuned_on, description, space.rules(values)
+    )
+    Path(path).write_text(text)
 
 
 def plot_front(study, path, parts) -> None:
