@@ -19,3 +19,4 @@ parameters:
   - {name: transfer_gain, phases: [approach_place_large_cup], field: K_xa, scale: true, low: 0.7, high: 2.5, log: true}
   - {name: transfer_d_max, phases: [approach_place_large_cup], field: d_max, low: 0.0, high: 15.0}
   - {name: release_time, phases: [release_suction], field: min_duration, low: 0.04, high: 0.15, log: true}
+  - {name: view_finger_speed, phases: [view_part_large_cup], field: qdot_max, low: 1.5, high: 6.0}

@@ -16,3 +16,4 @@ parameters:
   - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}
   - {name: release_time, phases: [release_pinch_3], field: min_duration, low: 0.08, high: 0.3, log: true}
   - {name: squeeze_design_acceleration, rule: design_acceleration, low: 5.0, high: 12.0}
+  - {name: view_finger_speed, phases: [view_part_pinch_3], field: qdot_max, low: 1.5, high: 6.0}

@@ -15,3 +15,4 @@ parameters:
   - {name: transfer_gain, phases: [approach_place_pinch_3], field: K_xa, scale: true, low: 0.5, high: 2.0, log: true}
   - {name: release_time, phases: [release_pinch_3], field: min_duration, low: 0.08, high: 0.3, log: true}
   - {name: squeeze_design_acceleration, rule: design_acceleration, low: 5.0, high: 12.0}
+  - {name: view_finger_speed, phases: [view_part_pinch_3], field: qdot_max, low: 1.5, high: 6.0}

@@ -14,3 +14,4 @@ parameters:
   - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}
   - {name: transfer_gain, phases: [approach_guide_mark, approach_seat_by_mark], field: K_xa, scale: true, low: 0.7, high: 2.5, log: true}
   - {name: release_time, phases: [release_suction], field: min_duration, low: 0.04, high: 0.15, log: true}
+  - {name: view_finger_speed, phases: [view_part_small_cup], field: qdot_max, low: 1.5, high: 6.0}
