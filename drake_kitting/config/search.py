@@ -125,7 +125,16 @@ class SearchSpace:
             for name in p.phases:
                 fields = out.setdefault(name, {})
                 current = fields.get(p.field, getattr(phases[name], p.field))
+                if p.field in GAIN6_FIELDS and not isinstance(current[0], list):
+                    current = [[current[i] if i == j else 0.0 for j in range(6)] for i in range(6)]
                 fields[p.field] = _moved(current, p, float(values[p.name]))
+        for fields in out.values():  # a diagonal gain written as its 6 entries
+            for name in GAIN6_FIELDS:
+                m = fields.get(name)
+                if m is not None and all(
+                    m[i][j] == 0 for i in range(6) for j in range(6) if i != j
+                ):
+                    fields[name] = [m[i][i] for i in range(6)]
         return out
 
 
@@ -150,7 +159,7 @@ def _moved(current, p: SearchParameter, value: float):
     if p.scale:
         if isinstance(current, list):
             return [_moved(v, p, value) for v in current] if current else current
-        return float(current) * value
+        return float(f"{float(current) * value:.12g}")  # 18.855, not 18.854999999999997
     if p.index >= 0:
         out = [list(row) if isinstance(row, list) else row for row in current]
         if p.field in GAIN6_FIELDS:

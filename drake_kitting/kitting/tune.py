@@ -152,6 +152,12 @@ def completed(study) -> list:
     return study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
 
 
+def config_values(space: SearchSpace, trial) -> dict[str, float]:
+    """A configuration's values, each rounded to 4 significant digits: what is scored is what
+    an overlay file says (``write_overlay``), in numbers a person can read."""
+    return {p.name: float(f"{trial.params[p.name]:.4g}") for p in space.parameters}
+
+
 def run_tune(
     space: SearchSpace,
     parts,
@@ -181,7 +187,7 @@ def run_tune(
     distributions = _distributions(space)
     while len(completed(study)) < budget:
         trial = study.ask(distributions)
-        values = {p.name: trial.params[p.name] for p in space.parameters}
+        values = config_values(space, trial)
         overlay = params_from_data(
             {"phases": space.overlay(task, values), "rules": space.rules(values)},
             f"<tune configuration {trial.number}>",
@@ -259,7 +265,7 @@ def format_front(study, space: SearchSpace) -> str:
 
 def write_overlay(path, study, trial, space: SearchSpace) -> None:
     """Write ``trial``'s configuration as a phase-parameter overlay (``--params FILE``)."""
-    values = {p.name: trial.params[p.name] for p in space.parameters}
+    values = config_values(space, trial)
     a = study.user_attrs
     tuned_on = TunedOn(
         task=a["task"],
