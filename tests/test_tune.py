@@ -324,3 +324,30 @@ def test_a_bad_rule_parameter_names_the_file_and_field(tmp_path, param, field, w
     with pytest.raises(InputError) as e:
         load_search_space(path)
     assert e.value.field == field and words in e.value.message, str(e.value)
+
+
+# --- the front and the choice -------------------------------------------------------------------
+
+
+def test_the_front_keeps_feasible_undominated_points_and_the_choice_meets_the_error():
+    import optuna
+    from optuna.distributions import FloatDistribution
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = optuna.create_study(directions=["minimize", "minimize"])
+    points = {
+        "A": (3.0, 0.6, 1.0),
+        "B": (3.2, 0.4, 1.0),
+        "C": (3.1, 0.5, 0.9),
+        "D": (3.3, 0.45, 1.0),
+    }
+    for name, (cycle, error, success) in points.items():
+        t = study.ask({"x": FloatDistribution(0.0, 1.0)})
+        t.set_user_attr("name", name)
+        t.set_constraint("success", tune_mod.MIN_SUCCESS - success)
+        study.tell(t, [cycle, error])
+    front = [t.user_attrs["name"] for t in tune_mod.pareto_front(study)]
+    assert front == ["A", "B"]  # C infeasible, D dominated by B
+    pick = lambda e: tune_mod.choose(tune_mod.pareto_front(study), e).user_attrs["name"]  # noqa: E731
+    assert pick(0.5) == "B" and pick(0.7) == "A" and pick(0.1) == "B"
+    assert tune_mod.choose([], 0.5) is None
