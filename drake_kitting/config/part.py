@@ -469,6 +469,44 @@ def signed_distance(spec: PartSpec, p_P) -> float | None:
     return min(_signed_distance(g, p) for g in prims)
 
 
+def pinched_face_bottom(spec: PartSpec, step: float = 0.0005) -> float | None:
+    """The height above the part's bottom [m] where its pinched faces begin: the lowest height at
+    which the part fills at least half the length of both faces (just inside them, at ±
+    ``grasp_width`` / 2 along the grasp's closing axis x_G). Standoffs and feet, which fill a few
+    millimetres of a face's length, do not count. None without a pinch or with mesh geometry."""
+    if spec.grasp_method not in ("pinch_2", "pinch_3") or not spec.grasp_width:
+        return None
+    prims = _collision_primitives(spec)
+    if any(g.shape == "mesh" for g in prims):
+        return None
+    lo, hi = _collision_aabb(spec)
+    yaw = math.radians(spec.grasp_yaw_deg)
+    axis = np.array([math.cos(yaw), math.sin(yaw), 0.0])
+    along = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+    # The faces' length: the part's extent along them, through the grasp point.
+    extent = abs(along[0]) * (hi[0] - lo[0]) + abs(along[1]) * (hi[1] - lo[1])
+    centre = np.array([spec.grasp_point[0], spec.grasp_point[1], 0.0])
+    inset = spec.grasp_width / 2 - 0.0005
+    ts = np.linspace(-0.45, 0.45, 19) * extent
+    for z in np.arange(lo[2] + step / 2, hi[2], step):
+        filled = [
+            np.mean(
+                [
+                    min(
+                        _signed_distance(g, centre + side * inset * axis + t * along + [0, 0, z])
+                        for g in prims
+                    )
+                    < 0.0
+                    for t in ts
+                ]
+            )
+            for side in (-1.0, 1.0)
+        ]
+        if min(filled) >= 0.5:
+            return float(z - step / 2 - lo[2])
+    return None
+
+
 # --- mass properties --------------------------------------------------------------------------
 
 

@@ -1,8 +1,8 @@
 """How hard to squeeze and how hard to accelerate a held part, from the part's data (issue 13).
 
 The phase library is one for every part; these rules adapt its phases to a part's mass, centre
-of mass, friction and grasp, so that a new part needs its data only (the third, the pinch-axis
-rule, is :func:`pinch_across_seat_y`).
+of mass, friction and grasp, so that a new part needs its data only (the pinch-axis rule is
+:func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`).
 
 **The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
 holds while
@@ -117,3 +117,20 @@ def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:
     (docs/design_notes.md)."""
     yaw = math.radians(grasp_yaw_deg)
     return abs(math.sin(yaw)) > abs(math.cos(yaw))
+
+
+def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
+    """The 3-finger place rule (guide contact): the task that places a part whose pinched faces
+    begin ``face_bottom`` [m] over its bottom (``config.part.pinched_face_bottom``) in a guide
+    whose walls are ``wall_height`` [m] tall.
+
+    Faces that begin above the walls (a board or block on standoffs) leave only the standoffs or
+    feet to meet the walls: placed low, one wall at a time (``pinch_3_wall_by_wall``, the PCB's
+    place), the walls stop them at their bottom edge; risen 6 mm to let the fingertips pass over
+    the walls (``pinch_3``) they go over the walls too (measured on seed 2000's generated parts:
+    not seated 3–57 mm; placed low, 3 of 5 seated). Faces that reach the seat, with the
+    fingertips beside them 6–8 mm over the part's bottom, ride on the walls' tops if kept low, so
+    they are risen (``pinch_3``; docs/design_notes.md)."""
+    if face_bottom is not None and face_bottom > wall_height:
+        return "pinch_3_wall_by_wall"
+    return "pinch_3"

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.parsing import LoadModelDirectives, Parser
+from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
@@ -36,8 +36,8 @@ from drake_kitting.config.part_sdf import part_sdf
 from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package
-from drake_kitting.station.build import CELL_DIRECTIVES
 from drake_kitting.station.camera import add_renderer, camera_info, make_rgbd_sensor
+from drake_kitting.station.fixture import cell_model_url
 from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_half_pi
 
 #: Camera height above the feature while teaching [m].
@@ -47,14 +47,6 @@ TEACH_HEIGHT = 0.10
 CENTRED_PX = 0.25
 #: Sub-pixel shifts [px] (each axis; their grid) over which the taught centroid is averaged.
 DEALIAS_PX = (-0.375, -0.125, 0.125, 0.375)
-
-
-def _cell_model_url(name: str) -> str:
-    """The file of the work cell's model ``name``, as the station loads it (``CELL_DIRECTIVES``)."""
-    for directive in LoadModelDirectives(str(CELL_DIRECTIVES)).directives:
-        if directive.add_model is not None and directive.add_model.name == name:
-            return directive.add_model.file
-    raise KeyError(f"no model {name!r} in {CELL_DIRECTIVES}")
 
 
 @dataclass
@@ -103,7 +95,7 @@ class _Scene:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
         parser = Parser(plant)
         register_package(parser)
-        (conveyor,) = parser.AddModels(url=_cell_model_url("conveyor"))
+        (conveyor,) = parser.AddModels(url=cell_model_url("conveyor"))
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("belt_top", conveyor))
         (instance,) = parser.AddModelsFromString(sdf, "sdf")
         self.body = plant.get_body(plant.GetBodyIndices(instance)[0])

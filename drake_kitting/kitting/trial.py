@@ -30,7 +30,13 @@ from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 from drake_kitting.config.faults import SCENE_FAULTS, FaultSpec, validate_faults
 from drake_kitting.config.params import HandlingRules, ParamsOverlay
-from drake_kitting.config.part import SUCTION_METHODS, PartSpec, grasp_pose_in_part, load_part
+from drake_kitting.config.part import (
+    SUCTION_METHODS,
+    PartSpec,
+    grasp_pose_in_part,
+    load_part,
+    pinched_face_bottom,
+)
 from drake_kitting.config.phases import Task, load_task
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
@@ -43,6 +49,7 @@ from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
     RULES,
     hold_acceleration,
+    pinch_3_place_task,
     pinch_across_seat_y,
     squeeze_scale,
 )
@@ -61,6 +68,7 @@ from drake_kitting.paths import task_file
 from drake_kitting.station.build import make_station
 from drake_kitting.station.camera import camera_info
 from drake_kitting.station.faults import FaultInjector, apply_scene_faults
+from drake_kitting.station.fixture import guide_wall_height
 from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec, wrap_half_pi
 
 #: Signals logged for the plots (controller outputs), and the logging period [s].
@@ -76,8 +84,13 @@ def task_path(grasp_method: str) -> Path:
 
 
 def part_task_path(part: PartSpec) -> Path:
-    """The task file that kits ``part``: its ``task``, else its grasp method's."""
-    return task_path(part.task or part.grasp_method)
+    """The task file that kits ``part``: its ``task``, else its grasp method's (for a 3-finger
+    pinch, the place rule's choice from its pinched faces and the guide's walls)."""
+    if part.task:
+        return task_path(part.task)
+    if part.grasp_method == "pinch_3":
+        return task_path(pinch_3_place_task(pinched_face_bottom(part), guide_wall_height()))
+    return task_path(part.grasp_method)
 
 
 @dataclass

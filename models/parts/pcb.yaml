@@ -14,10 +14,8 @@
 name: pcb
 description: 70 x 60 x 1.6 mm FR-4 board with SMD parts on 18 mm standoffs (22 g); 3-finger pinch on its x edges
 grasp_method: pinch_3
-# Placed by guide contact one wall at a time (phases/tasks/pinch_3_wall_by_wall.yaml): pushed
-# into the corner at once from a given place up to 10 mm off, it stuck on the wall across the
-# pinch axis when it met that wall first (Monte Carlo: 65 of 100 not seated).
-task: pinch_3_wall_by_wall
+# No task named: the 3-finger place rule (controller/handling.py) places a board whose pinched
+# edges begin above the guide's walls low, one wall at a time (phases/tasks/pinch_3_wall_by_wall.yaml).
 mass: 0.022
 # com and inertia omitted: computed from the primitives as one uniform solid of 22 g (an
 # approximation: the standoffs and the parts are lighter than their share of the volume).
