@@ -134,3 +134,53 @@ def test_the_pinch_axis_rule_turns_the_task_of_parts_pinched_across_y():
     assert bracket["slide_to_guide_side_pinch_3"].r_d[0:2] == [0.0, -0.05]
     pcb = dict(resolve(TrialSpec(part="pcb")).task.phases)
     assert pcb["slide_to_guide_side_pinch_3"].r_d[0:2] == [-0.05, 0.0]
+
+
+def _standoff_part(tmp_path, standoff: float):
+    """A 60 x 40 x 6 mm block on four 3 mm standoffs ``standoff`` [m] tall, pinched across x."""
+    import yaml
+
+    from drake_kitting.config.part import load_part as load
+
+    board_z = standoff + 0.003
+    legs = [
+        {"shape": "cylinder", "size": [0.003, standoff], "pose": [x, y, standoff / 2, 0, 0, 0]}
+        for x in (-0.027, 0.027)
+        for y in (-0.017, 0.017)
+    ]
+    name = f"standoff_{standoff * 1e3:.0f}"
+    data = {
+        "name": name,
+        "grasp_method": "pinch_3",
+        "mass": 0.05,
+        "geometry": [
+            {"shape": "box", "size": [0.06, 0.04, 0.006], "pose": [0, 0, board_z, 0, 0, 0]}
+        ]
+        + legs,
+        "grasp_point": [0.0, 0.0, board_z],
+        "grasp_width": 0.06,
+        "visual_feature": {"kind": "color_blob", "color_rgb": [230, 115, 25]},
+    }
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load(path)
+
+
+def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_path):
+    """Pinched faces that begin above the guide's 6 mm walls: one wall at a time, low; faces
+    that reach the seat: risen over the walls."""
+    from drake_kitting.config.part import pinched_face_bottom
+    from drake_kitting.controller.handling import pinch_3_place_task
+    from drake_kitting.station.fixture import guide_wall_height
+
+    assert guide_wall_height() == pytest.approx(0.006)  # models/scene/place_fixture.sdf
+    tall, short = _standoff_part(tmp_path, 0.012), _standoff_part(tmp_path, 0.004)
+    assert pinched_face_bottom(tall) == pytest.approx(0.012, abs=0.001)
+    assert pinched_face_bottom(short) == pytest.approx(0.004, abs=0.001)
+    assert part_task_path(tall).stem == "pinch_3_wall_by_wall"
+    assert part_task_path(short).stem == "pinch_3"
+    assert pinch_3_place_task(None, 0.006) == "pinch_3"
+    for name, task in (("pcb", "pinch_3_wall_by_wall"), ("steel_bracket", "pinch_3")):
+        part = load_part(name)
+        assert not part.task and part_task_path(part).stem == task
+    assert pinched_face_bottom(load_part("resin_case_10cm")) is None  # not a pinch
