@@ -48,6 +48,15 @@ def test_a_shipped_space_starts_at_the_library(path):
         assert dataclasses.asdict(a) == dataclasses.asdict(b), name
 
 
+@pytest.mark.parametrize(
+    "path", sorted(glob.glob(str(PHASES_DIR / "tuned" / "*.yaml"))), ids=lambda p: Path(p).stem
+)
+def test_a_shipped_overlay_loads_and_names_its_tuning_seeds(path):
+    overlay = load_params(path)
+    task = load_task(task_file(overlay.tuned_on.task))
+    assert set(overlay.phases) <= set(task.phase_names) and overlay.tuned_on.seeds == [0]
+
+
 def test_a_value_moves_every_phase_it_names():
     space = load_search_space(PHASES_DIR / "search" / "large_suction.yaml")
     task = space.task
