@@ -477,7 +477,6 @@ def _tune_parts(value: str, seed: int, directory, task_name: str):
     ``directory``); each part must be kitted by the tuned task. Returns (parts, labels)."""
     from drake_kitting.config.part import load_part
     from drake_kitting.kitting import part_family
-    from drake_kitting.kitting.trial import part_task_path
 
     parts, labels = [], []
     for item in [v.strip() for v in value.split(",") if v.strip()]:
@@ -496,23 +495,29 @@ def _tune_parts(value: str, seed: int, directory, task_name: str):
                     f"{', '.join(part_family.METHODS)} and N >= 1, got {item!r}",
                 )
             paths = part_family.generate_family(bits[1], int(bits[2]), seed, directory)
-            parts.extend(str(p) for p in paths)
+            loaded = [(str(p), load_part(p)) for p in paths]
         else:
-            _part_arg(item, "--parts")
-            parts.append(item)
+            loaded = [(item, _part_arg(item, "--parts"))]
+        for part, spec in loaded:
+            _check_tuned_task(spec, part, task_name)
+            parts.append(part)
         labels.append(item)
     if not parts:
         raise InputError(CMDLINE, "--parts", "names no part")
-    for part in parts:
-        spec = load_part(part) if part.endswith((".yaml", ".yml")) else _part_arg(part, "--parts")
-        used = part_task_path(spec).stem
-        if used != task_name:
-            raise InputError(
-                CMDLINE,
-                "--parts",
-                f"{Path(part).stem} is kitted by task {used}, not {task_name}: tune that task",
-            )
     return parts, labels
+
+
+def _check_tuned_task(spec, part: str, task_name: str) -> None:
+    """The part must be kitted by the tuned task (else its configurations would not move it)."""
+    from drake_kitting.kitting.trial import part_task_path
+
+    used = part_task_path(spec).stem
+    if used != task_name:
+        raise InputError(
+            CMDLINE,
+            "--parts",
+            f"{Path(part).stem} is kitted by task {used}, not {task_name}: tune that task",
+        )
 
 
 def _cmd_tune(args) -> int:
@@ -712,6 +717,16 @@ def _cmd_bench_station(args) -> int:
     return 0
 
 
+def _add_params_option(parser) -> None:
+    """``--params FILE`` (run, experiment, montecarlo, generalize): a phase-parameter overlay."""
+    parser.add_argument(
+        "--params",
+        default=None,
+        metavar="FILE",
+        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="drake-kitting", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -750,12 +765,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--html", default=None, help="write a self-contained Meshcat replay")
     r.add_argument("--plot", default=None, help="write a PNG of the abstract data")
     r.add_argument("--json", default=None, help="write the trial record as JSON")
-    r.add_argument(
-        "--params",
-        default=None,
-        metavar="FILE",
-        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
-    )
+    _add_params_option(r)
     r.set_defaults(func=_cmd_run)
 
     e = sub.add_parser("experiment", help="the paper's Experiment 1 or 2")
@@ -768,12 +778,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="scenario YAML, e.g. scenarios/paper_tilted.yaml (default: scenarios/default.yaml)",
     )
-    e.add_argument(
-        "--params",
-        default=None,
-        metavar="FILE",
-        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
-    )
+    _add_params_option(e)
     e.set_defaults(func=_cmd_experiment)
 
     m = sub.add_parser("montecarlo", help="Monte Carlo over pose errors and sensor scales")
@@ -808,12 +813,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     m.add_argument("--plot", default=None, help="PNG of cycle-time and error histograms")
     m.add_argument("--no-progress", action="store_true")
-    m.add_argument(
-        "--params",
-        default=None,
-        metavar="FILE",
-        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
-    )
+    _add_params_option(m)
     m.set_defaults(func=_cmd_montecarlo)
 
     g = sub.add_parser(
@@ -874,12 +874,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--seed, --errors) and append them to it",
     )
     g.add_argument("--no-progress", action="store_true")
-    g.add_argument(
-        "--params",
-        default=None,
-        metavar="FILE",
-        help="phase-parameter overlay YAML, e.g. drake-kitting tune --out (config/params.py)",
-    )
+    _add_params_option(g)
     g.set_defaults(func=_cmd_generalize)
 
     t = sub.add_parser(

@@ -13,9 +13,9 @@ import sys
 
 import pytest
 import yaml
+from cli_checks import expect_exit_2
 
 from drake_kitting import paths
-from drake_kitting.cli import main
 from drake_kitting.kitting import montecarlo
 
 PART = "resin_case_10cm"
@@ -40,18 +40,7 @@ def no_simulation(monkeypatch):
 
 
 def _expect_2(capsys, argv, *needles) -> str:
-    """main(argv) returns 2 and prints one line naming every needle, without a traceback."""
-    code = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    assert "Traceback" not in err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    line = lines[0]
-    assert line.startswith("error: "), line
-    for needle in needles:
-        assert str(needle) in line, line
-    return line
+    return expect_exit_2(capsys, argv, *needles)
 
 
 # --- files written for the tests ---------------------------------------------------------------

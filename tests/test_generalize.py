@@ -11,6 +11,7 @@ import json
 from pathlib import Path
 
 import pytest
+from cli_checks import expect_exit_2
 
 from drake_kitting.cli import main
 from drake_kitting.config.part import load_part
@@ -113,14 +114,7 @@ def nothing_run(monkeypatch):
 
 
 def _expect_2(capsys, argv, *needles) -> str:
-    code = main(["generalize", *[str(a) for a in argv]])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
+    return expect_exit_2(capsys, ["generalize", *argv], *needles)
 
 
 ALL = ["--method", "all", "--parts", "2"]

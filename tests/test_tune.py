@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cli_checks import expect_exit_2
 
 from drake_kitting.cli import main
 from drake_kitting.config.params import load_params, params_from_data
@@ -179,14 +180,7 @@ def nothing_run(monkeypatch):
 
 
 def _expect_2(capsys, argv, *needles) -> str:
-    code = main([str(a) for a in argv])
-    err = capsys.readouterr().err
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("error: "), err
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-    return lines[0]
+    return expect_exit_2(capsys, argv, *needles)
 
 
 BASE = ["tune", "--task", "small_suction", "--parts", "resin_part_1cm", "--budget", "2"]
