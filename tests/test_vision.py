@@ -34,6 +34,7 @@ from drake_kitting.station.vision import (
     pixels_per_meter,
     validate_feature_spec,
     wrap_half_pi,
+    wrap_period,
 )
 
 W, H = 320, 240
@@ -442,3 +443,26 @@ def test_extractor_selects_the_feature_by_enable_value():
     valid, du, dv, _ = out.Eval(context)
     assert valid == 1.0
     assert (du, dv) == pytest.approx((215.0 - 159.5, 70.0 - 119.5), abs=0.6)
+
+
+@pytest.mark.parametrize("deg", [-40.0, -12.5, 0.0, 7.5, 30.0, 44.0])
+def test_square_yaw_modulo_quarter_turn(deg):
+    """A square has no major axis: its yaw comes from its 4-fold moment, modulo 90°."""
+    spec = FeatureSpec(
+        kind="color_blob",
+        color_rgb=[200.0, 40.0, 30.0],
+        tolerance=40.0,
+        min_area_px=30.0,
+        max_area_px=10000.0,
+    )
+    f = extract_features(rotated_rect((151.4, 128.8), 20.0, 19.2, math.radians(deg)), spec)
+    assert f.valid and f.yaw_defined
+    assert f.yaw_period == pytest.approx(math.pi / 2)
+    assert -math.pi / 4 < f.dyaw <= math.pi / 4
+    assert abs(math.degrees(wrap_period(f.dyaw - math.radians(deg), math.pi / 2))) < 1.0
+
+
+def test_disc_has_no_square_yaw():
+    for radius in (6.0, 10.0, 20.0):
+        f = extract_features(disc_on_patch((160.3, 120.6), radius), DARK)
+        assert f.valid and not f.yaw_defined and f.dyaw == 0.0

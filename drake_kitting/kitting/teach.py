@@ -38,7 +38,7 @@ from drake_kitting.errors import InputError
 from drake_kitting.paths import register_package
 from drake_kitting.station.camera import add_renderer, camera_info, make_rgbd_sensor
 from drake_kitting.station.fixture import cell_model_url
-from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_half_pi
+from drake_kitting.station.vision import FeatureSpec, extract_features, wrap_period
 
 #: Camera height above the feature while teaching [m].
 TEACH_HEIGHT = 0.10
@@ -213,7 +213,7 @@ def teach_feature(
             renders += 1
             if seen.valid:
                 offsets.append((seen.du + a, seen.dv + b))
-                yaws.append(wrap_half_pi(seen.dyaw - found.dyaw))
+                yaws.append(wrap_period(seen.dyaw - found.dyaw, found.yaw_period))
     if offsets:
         mean_du, mean_dv = np.mean(offsets, axis=0)
         aim = aim + R.multiply(

@@ -26,6 +26,14 @@ Of the 8-connected components of that mask, those that touch the image border (c
 centroid would be biased) and those outside ``[min_area_px, max_area_px]`` are discarded; the
 largest remaining one is the feature. Its centroid and orientation come from its pixel moments
 (``cv2.moments`` on the component's own pixels), so sub-pixel accuracy is kept for any shape.
+
+A square (or near-square) blob has no major axis: its second moments are isotropic. Its yaw is
+then read from its 4-fold moment instead, known modulo 90° (``Features.yaw_period``), when it
+is near square (:data:`MAX_SQUARE_ELONGATION`) and has one (:data:`MIN_SQUARE_ANISOTROPY`; a disc
+has none and stays without a yaw). Our addition:
+the paper's parts all had an elongated feature; a near-square part picked without its yaw kept
+the given pose's yaw error, and its view's unfinished turn (measured on generated small-suction
+parts: 2.0–2.9° off in the seat).
 """
 
 import copy
@@ -48,6 +56,14 @@ FEATURE_KINDS = ("dark_blob", "color_blob")
 #: grows as 1 / anisotropy: the 70 x 60 mm PCB (0.15, its components' edges aliasing under
 #: sub-pixel motion) jittered by ±1.5° and kept the visual feedback from ever coming to rest.
 MIN_YAW_ANISOTROPY = 0.3
+#: A near-isotropic blob whose 4-fold moment |Σ (du + i dv)⁴| / Σ |du + i dv|⁴ reaches this is a
+#: square: its yaw is known modulo 90° (:func:`_square_yaw`). A square gives 0.43 (0.39-0.43 when
+#: pixelated, measured), a regular octagon or a disc 0.
+MIN_SQUARE_ANISOTROPY = 0.3
+#: Only a blob this close to isotropic (2-fold anisotropy; a 1.13:1 rectangle) is read as a
+#: square. Nearer a rectangle the 4-fold moment weakens (0.27 at 1.36:1) and a part's step or
+#: its sides in perspective bias it: a 16 × 12 mm stepped box read 8° off.
+MAX_SQUARE_ELONGATION = 0.12
 
 #: Layout of the ``camera_features`` output port and of the extractor's discrete state.
 CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw]
@@ -150,11 +166,14 @@ class Features:
         du, dv: centroid minus ``reference_px`` [pixels] along image x (u) and image y (v).
         dyaw: major-axis angle minus ``reference_yaw`` [rad], wrapped to (-pi/2, pi/2]. A major
             axis has no head or tail, so yaw is only known modulo pi; for a shape with 2-fold
-            symmetry (rectangle, ellipse, bar) this is the exact error. 0 when ``yaw_defined``
-            is False (near-isotropic blobs: discs, squares).
+            symmetry (rectangle, ellipse, bar) this is the exact error. For a square (no major
+            axis, its outline's rectangle instead) it is known modulo pi/2 and wrapped to
+            (-pi/4, pi/4]. 0 when ``yaw_defined`` is False (discs, other isotropic blobs).
         area_px: the blob's pixel count.
         centroid_px: ``(u, v)`` of the blob's centroid [pixels].
-        yaw_defined: the blob is elongated enough (:data:`MIN_YAW_ANISOTROPY`) for ``dyaw``.
+        yaw_defined: the blob is elongated enough (:data:`MIN_YAW_ANISOTROPY`) or square
+            (:data:`MIN_SQUARE_ANISOTROPY`) for ``dyaw``.
+        yaw_period: what the yaw is known modulo [rad]: pi (a major axis), pi/2 (a square).
     """
 
     valid: bool
@@ -164,6 +183,7 @@ class Features:
     area_px: float = 0.0
     centroid_px: tuple[float, float] = (math.nan, math.nan)
     yaw_defined: bool = False
+    yaw_period: float = math.pi
 
     @classmethod
     def none(cls) -> "Features":
@@ -179,12 +199,36 @@ class Features:
 
 def wrap_half_pi(angle: float) -> float:
     """Wrap an axis angle to (-pi/2, pi/2]."""
-    a = math.fmod(angle, math.pi)  # (-pi, pi)
-    if a > math.pi / 2:
-        a -= math.pi
-    elif a <= -math.pi / 2:
-        a += math.pi
+    return wrap_period(angle, math.pi)
+
+
+def wrap_period(angle: float, period: float) -> float:
+    """Wrap an angle known modulo ``period`` to (-period/2, period/2]."""
+    a = math.fmod(angle, period)  # (-period, period)
+    if a > period / 2:
+        a -= period
+    elif a <= -period / 2:
+        a += period
     return a
+
+
+def _square_yaw(roi: np.ndarray, u0: float, v0: float) -> float | None:
+    """The yaw [rad] of a near-isotropic blob by its 4-fold moment, modulo pi/2, if it has one
+    (:data:`MIN_SQUARE_ANISOTROPY`); else None. ``roi``: the blob's 0/1 mask, ``(u0, v0)`` its
+    centroid in the mask's pixels.
+
+    M4 = Σ (du + i dv)⁴ over the blob's pixels is negative real for a square along the pixel
+    axes and turns by e^{4iφ} when the square turns by φ, so φ = (arg M4 − π) / 4. Written by
+    hand: OpenCV's ``minAreaRect`` follows the outline's pixel corners and read a 16 px square
+    turned 10° as 11.3° and one turned 30° as 0° (no yaw); the moment uses every pixel."""
+    vs, us = np.nonzero(roi)
+    z = (us - u0) + 1j * (vs - v0)
+    z2 = z * z
+    m4 = np.sum(z2 * z2)
+    r4 = float(np.sum((z2 * np.conj(z2)).real))
+    if r4 <= 0.0 or abs(m4) < MIN_SQUARE_ANISOTROPY * r4:
+        return None
+    return wrap_period((math.atan2(m4.imag, m4.real) - math.pi) / 4.0, math.pi / 2)
 
 
 def feature_mask(rgba: np.ndarray, spec: FeatureSpec) -> np.ndarray:
@@ -249,12 +293,16 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
     mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
     spread = mu20 + mu02
     anisotropy = math.hypot(mu20 - mu02, 2.0 * mu11) / spread if spread > 0.0 else 0.0
-    yaw_defined = anisotropy >= MIN_YAW_ANISOTROPY
-    if yaw_defined:
+    period = math.pi
+    if anisotropy >= MIN_YAW_ANISOTROPY:
         yaw = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
-        dyaw = wrap_half_pi(yaw - float(spec.reference_yaw))
+    elif anisotropy > MAX_SQUARE_ELONGATION:
+        yaw = None
     else:
-        dyaw = 0.0
+        yaw = _square_yaw(roi, m["m10"] / area, m["m01"] / area)
+        period = math.pi / 2
+    yaw_defined = yaw is not None
+    dyaw = wrap_period(yaw - float(spec.reference_yaw), period) if yaw_defined else 0.0
     if len(spec.reference_px) == 2:
         u_ref, v_ref = float(spec.reference_px[0]), float(spec.reference_px[1])
     else:
@@ -271,6 +319,7 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
         area_px=float(area),
         centroid_px=(u, v),
         yaw_defined=yaw_defined,
+        yaw_period=period,
     )
 
 
