@@ -1,6 +1,8 @@
 """The arm command generator (eqs. 1, 2) and the hand command generator (eq. 4) as Drake systems,
 against hand-computed values."""
 
+import math
+
 import numpy as np
 import pytest
 from pydrake.common.value import Value
@@ -9,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 
 from drake_kitting.config.phases import phase_from_data
 from drake_kitting.controller.abstraction import AbstractData
-from drake_kitting.controller.arm_command_generator import ArmCommandGenerator
+from drake_kitting.controller.arm_command_generator import ArmCommandGenerator, braking_speed
 from drake_kitting.controller.hand_command_generator import HandCommandGenerator, by_sides
 from drake_kitting.controller.hand_kinematics import FingerKinematics
 from drake_kitting.controller.parameters import PhaseParameters
@@ -102,21 +104,45 @@ def test_speed_limit_ramps_up_at_a_max_after_phase_entry(elapsed, expected_speed
 
 @pytest.mark.parametrize(
     "distance, expected_speed",
-    # min(v_max 1.5, √(2 · 8 · d), 20 d)
-    [(0.2, 1.5), (0.1, 1.2649110640673518), (0.05, 0.8944271909999159), (0.02, 0.4)],
-)
+    # min(v_max 1.5, √(2 · 8 · d + (8/20)²) − 8/20): below K_xa Δx = 20 d everywhere.
+    [(0.2, 1.4330302779823363), (0.1, 0.9266499161421599),
+     (0.05, 0.5797958971132713), (0.02, 0.2928203230275509)],
+)  # fmt: skip
 def test_speed_limit_falls_towards_the_target_at_d_max(distance, expected_speed):
-    # K_xa Δx = 20 |Δx|; v_lim = min(v_max, √(2 d_max |Δx|)), d_max = 8: the braking limit
-    # rules at 0.1 m (1.26 < 2.0 m/s) and 0.05 m, K_xa Δx nearer (0.4 < 0.57 m/s at 0.02 m).
+    # K_xa Δx = 20 |Δx|, d_max = 8, holding a part by suction: the braking limit blends into
+    # K_xa Δx (braking_speed); in other phases the plain √(2 d_max |Δx|), met by K_xa Δx.
     direction = np.array([0.6, 0.0, -0.8])
     delta_x = np.concatenate([distance * direction, np.zeros(3)])
-    p = params(K_xa=20.0, v_max=1.5, d_max=8.0, reference="place")
+    cup = ["finger_3_cup_large"]
+    p = params(K_xa=20.0, v_max=1.5, d_max=8.0, reference="place", suction=cup, hold_vacuum=cup)
     got = x_cmd(p, bus(delta_x=delta_x))
     assert np.linalg.norm(got[:3]) == pytest.approx(expected_speed)
     assert np.allclose(got[:3] / np.linalg.norm(got[:3]), direction)
+    free = x_cmd(params(K_xa=20.0, v_max=1.5, d_max=8.0, reference="place"), bus(delta_x=delta_x))
+    expected_free = min(1.5, math.sqrt(16.0 * distance), 20.0 * distance)
+    assert np.linalg.norm(free[:3]) == pytest.approx(expected_free)
     # Without d_max: K_xa Δx up to v_max.
     plain = x_cmd(params(K_xa=20.0, v_max=1.5, reference="place"), bus(delta_x=delta_x))
     assert np.linalg.norm(plain[:3]) == pytest.approx(min(1.5, 20.0 * distance))
+
+
+@pytest.mark.parametrize("gain", [15.0, 30.0])
+def test_braking_never_decelerates_harder_than_d_max(gain):
+    """Followed from 1.2 m/s to the target, the limit's deceleration stays ≤ d_max; the plain
+    √(2 d |Δx|) met by K |Δx| jumps to 2 d_max where they cross."""
+    d_max, dt = 4.0, 1e-4
+
+    def peak(limit):
+        x, v, worst = 0.3, 1.2, 0.0
+        while x > 1e-4:
+            v_new = min(1.2, limit(x))
+            worst = max(worst, (v - v_new) / dt)
+            v = v_new
+            x -= v * dt
+        return worst
+
+    assert peak(lambda x: braking_speed(d_max, gain, x)) <= d_max * 1.01
+    assert peak(lambda x: min(math.sqrt(2 * d_max * x), gain * x)) > 1.9 * d_max
 
 
 def test_r_d_in_a_given_frame_is_rotated_into_world():

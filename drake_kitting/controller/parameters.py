@@ -198,6 +198,11 @@ class PhaseParameters:
     a_max: float
     d_max: float
     qdot_max: float
+    #: K, the largest linear gain of K_xa, in phases that hold a part by suction (their d_max is
+    #: the acceleration rule's bound on the held part): the braking limit blends into K |Δx|
+    #: and never brakes harder than d_max (``arm_command_generator.braking_speed``). 0 elsewhere:
+    #: the plain √(2 d_max |Δx|), whose d_max the library tuned as the tail's shape.
+    brake_gain: float
     min_duration: float
     settle_time: float
     timeout: float
@@ -296,6 +301,7 @@ class PhaseParameters:
             a_max=float(phase.a_max),
             d_max=float(phase.d_max),
             qdot_max=float(phase.qdot_max),
+            brake_gain=float(np.max(np.abs(np.diag(K_xa)[0:3]))) if phase.hold_vacuum else 0.0,
             min_duration=float(phase.min_duration),
             settle_time=float(phase.settle_time),
             timeout=float(phase.timeout),
