@@ -556,12 +556,16 @@ phases:
     settle_time: 0.1
   set_down_in_guide_corner_pinch_3:
     <<: *guide_corner_pinch
-    description: in the corner, lower the part onto the seat's bottom (z yields to it), pressed
-      lightly into both walls, before the fingers open (released 4 mm up, it drops and turns)
+    description: in the corner, lower the part 5 mm onto the seat's bottom, pressed lightly into
+      both walls, before the fingers open (released 4 mm up, it drops and turns)
     offset: [0, 0, 0.005, 0, 0, 0]
     r_d: [-0.005, -0.005, 0, 0, 0, 0]
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
+    # Eq. (6) without the tilt term: a heavy part's weight tilts the pads (-0.24 rad, 180 g) and,
+    # as it meets the floor, they swing to their limit; read as a growing push down, the arm
+    # pressed on until the part was squeezed out of the corner (docs/design_notes.md).
+    f_hnd_tilt: false
     eps_arm: 0.005
     settle_time: 0.02
     min_duration: 0.05
