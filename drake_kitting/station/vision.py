@@ -30,10 +30,9 @@ largest remaining one is the feature. Its centroid and orientation come from its
 A square (or near-square) blob has no major axis: its second moments are isotropic. Its yaw is
 then read from its 4-fold moment instead, known modulo 90° (``Features.yaw_period``), when it
 is near square (:data:`MAX_SQUARE_ELONGATION`) and has one (:data:`MIN_SQUARE_ANISOTROPY`; a disc
-has none and stays without a yaw). Our addition:
-the paper's parts all had an elongated feature; a near-square part picked without its yaw kept
-the given pose's yaw error, and its view's unfinished turn (measured on generated small-suction
-parts: 2.0–2.9° off in the seat).
+has none and stays without a yaw). Our addition: the paper's parts all had an elongated feature;
+a near-square part picked without its yaw kept the given pose's yaw error and its view's
+unfinished turn (measured on generated small-suction parts: 2.0–2.9° off in the seat).
 """
 
 import copy
@@ -167,7 +166,7 @@ class Features:
         dyaw: major-axis angle minus ``reference_yaw`` [rad], wrapped to (-pi/2, pi/2]. A major
             axis has no head or tail, so yaw is only known modulo pi; for a shape with 2-fold
             symmetry (rectangle, ellipse, bar) this is the exact error. For a square (no major
-            axis, its outline's rectangle instead) it is known modulo pi/2 and wrapped to
+            axis; its 4-fold moment instead) it is known modulo pi/2 and wrapped to
             (-pi/4, pi/4]. 0 when ``yaw_defined`` is False (discs, other isotropic blobs).
         area_px: the blob's pixel count.
         centroid_px: ``(u, v)`` of the blob's centroid [pixels].
