@@ -42,6 +42,11 @@ SHIFT = 8  # fractional bits for sub-pixel cv2 drawing
 DARK = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=50.0, max_area_px=20000.0)
 
 
+def red_blob(**fields) -> FeatureSpec:
+    """The red patch drawn by :func:`rotated_rect`, as a colour-blob feature."""
+    return FeatureSpec(kind="color_blob", color_rgb=[200.0, 40.0, 30.0], tolerance=40.0, **fields)
+
+
 def _fx(value: float) -> int:
     return int(round(value * (1 << SHIFT)))
 
@@ -105,13 +110,7 @@ def test_reference_px():
 
 @pytest.mark.parametrize("deg", [0.0, 7.5, 30.0, 45.0, -20.0, 80.0, -89.0, 90.0])
 def test_rotated_rectangle_yaw(deg):
-    spec = FeatureSpec(
-        kind="color_blob",
-        color_rgb=[200.0, 40.0, 30.0],
-        tolerance=40.0,
-        min_area_px=100.0,
-        max_area_px=10000.0,
-    )
+    spec = red_blob(min_area_px=100.0, max_area_px=10000.0)
     center = (151.4, 128.8)
     f = extract_features(rotated_rect(center, 70.0, 28.0, math.radians(deg)), spec)
     assert f.valid and f.yaw_defined
@@ -122,12 +121,7 @@ def test_rotated_rectangle_yaw(deg):
 
 
 def test_yaw_relative_to_reference_is_wrapped():
-    spec = FeatureSpec(
-        kind="color_blob",
-        color_rgb=[200.0, 40.0, 30.0],
-        tolerance=40.0,
-        reference_yaw=math.radians(80.0),
-    )
+    spec = red_blob(reference_yaw=math.radians(80.0))
     f = extract_features(rotated_rect((160, 120), 70.0, 28.0, math.radians(-85.0)), spec)
     # -85° - 80° = -165° ≡ +15° for an axis (no head or tail).
     assert math.degrees(f.dyaw) == pytest.approx(15.0, abs=1.0)
@@ -178,7 +172,7 @@ def test_no_feature_black_image():
 def test_no_feature_blank_image():
     _assert_none(extract_features(np.full((H, W, 4), 255, np.uint8), DARK))
     grey = np.full((H, W, 4), 128, np.uint8)
-    red = FeatureSpec(kind="color_blob", color_rgb=[200.0, 40.0, 30.0], tolerance=40.0)
+    red = red_blob()
     _assert_none(extract_features(grey, red))
 
 
@@ -448,13 +442,7 @@ def test_extractor_selects_the_feature_by_enable_value():
 @pytest.mark.parametrize("deg", [-40.0, -12.5, 0.0, 7.5, 30.0, 44.0])
 def test_square_yaw_modulo_quarter_turn(deg):
     """A square has no major axis: its yaw comes from its 4-fold moment, modulo 90°."""
-    spec = FeatureSpec(
-        kind="color_blob",
-        color_rgb=[200.0, 40.0, 30.0],
-        tolerance=40.0,
-        min_area_px=30.0,
-        max_area_px=10000.0,
-    )
+    spec = red_blob(min_area_px=30.0, max_area_px=10000.0)
     f = extract_features(rotated_rect((151.4, 128.8), 20.0, 19.2, math.radians(deg)), spec)
     assert f.valid and f.yaw_defined
     assert f.yaw_period == pytest.approx(math.pi / 2)
