@@ -66,7 +66,7 @@ phases:
     description: straight down onto the grasp point as the camera found it, until the pad's
       push-in balances the descent
     reference: pick_by_view
-    view_offset: [0, 0, -0.1, 0, 0, -15]  # the view's (view_part_small_cup)
+    view_offset: [0, 0, -0.07, 0, 0, -15]  # the view's (view_part_small_cup)
     tool_point: finger_3_cup_small
     K_fh: [0, 0, 0.24, 0, 0, 0]
     K_xa: [10, 10, 0, 16, 16, 16]
@@ -208,11 +208,13 @@ phases:
   # this way): the palm camera over the part's taught feature (kitting/teach.py), visual
   # feedback until the feature is centred, then the given pick corrected by what it found.
   view_part_small_cup:
-    description: the palm camera 100 mm above the part's taught feature, finger 3's cups down
+    description: the palm camera 70 mm above the part's taught feature, finger 3's cups down
     reference: pick_view
     # Turned -15 deg about the optical axis: the 1 cm bar never lies along the pixel rows. The
     # part is taught in this view (kitting/teach.py, view_yaw; docs/design_notes.md).
-    offset: [0, 0, -0.1, 0, 0, -15]
+    # 70 mm, not the large parts' 100: a small blob's yaw jitters half as much (the cup's lip
+    # stays 44 mm above the part).
+    offset: [0, 0, -0.07, 0, 0, -15]
     tool_point: camera
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
     K_xa: [15, 15, 15, 10, 10, 10]
@@ -253,11 +255,25 @@ phases:
     settle_time: 0.04
     min_duration: 0.05
     timeout: 2.0
+  align_to_part_small_cup:
+    description: visual feedback (eq. 5, i_VFB = 1) from the small cup's closer view until the
+      part's feature is centred and at its taught yaw; the fingers keep their command
+    reference: current
+    i_VFB: 1
+    camera_feature: part
+    tool_point: camera
+    # Metres per pixel at 0.07 m (f = 156 px): 4.49e-4; the rest as align_to_part.
+    K_cam: [0.000449, 0.000449, 0, 0, 0, 1.0]
+    K_xa: [12, 12, 0, 0, 0, 4]
+    eps_arm: 0.005
+    settle_time: 0.04
+    min_duration: 0.05
+    timeout: 2.0
   approach_pick_by_view_small_cup:
     description: 15 mm straight above the grasp point as the camera found it (the given pick
       corrected by the alignment)
     reference: pick_by_view
-    view_offset: [0, 0, -0.1, 0, 0, -15]  # the view's (view_part_small_cup)
+    view_offset: [0, 0, -0.07, 0, 0, -15]  # the view's (view_part_small_cup)
     offset: [0, 0, 0.008, 0, 0, 0]
     offset_frame: world
     tool_point: finger_3_cup_small

@@ -284,15 +284,18 @@ def test_vacuum_loss_before_the_pick_is_no_seal_in_the_suck_phase():
 
 
 def test_camera_blackout_in_a_vision_phase_is_no_camera_feature_there():
-    record = _run("resin_part_1cm", "camera_blackout:on_phase=align_to_part")
-    _failed(record, "no camera feature in phase align_to_part", "align_to_part")
+    record = _run("resin_part_1cm", "camera_blackout:on_phase=align_to_part_small_cup")
+    _failed(
+        record, "no camera feature in phase align_to_part_small_cup", "align_to_part_small_cup"
+    )
     assert 0.0 < _latency(record) <= 2.0 + 2 * DT  # the vision phase's timeout
 
 
 def test_no_feature_before_a_vision_phase_fails_that_phase():
     record = _run("resin_part_1cm", "no_feature:at=0.3")
-    _failed(record, "no camera feature in phase align_to_part", "align_to_part")
-    assert record.failure_time_s <= _phase_start(record, "align_to_part") + 2.0 + 2 * DT
+    phase = "align_to_part_small_cup"
+    _failed(record, f"no camera feature in phase {phase}", phase)
+    assert record.failure_time_s <= _phase_start(record, phase) + 2.0 + 2 * DT
 
 
 def test_part_missing_from_the_scenario_is_seen_by_the_pick_camera(tmp_path):

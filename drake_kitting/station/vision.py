@@ -54,7 +54,8 @@ FEATURE_KINDS = ("dark_blob", "color_blob")
 #: major axis: ``Features.yaw_defined`` is False and ``dyaw`` is reported as 0. The yaw's noise
 #: grows as 1 / anisotropy: the 70 x 60 mm PCB (0.15, its components' edges aliasing under
 #: sub-pixel motion) jittered by ±1.5° and kept the visual feedback from ever coming to rest.
-MIN_YAW_ANISOTROPY = 0.3
+#: An 18 × 14 mm box (0.28) seen from 70 mm reads its turns within 0.2° (0.2-0.5° std).
+MIN_YAW_ANISOTROPY = 0.2
 #: A near-isotropic blob whose 4-fold moment |Σ (du + i dv)⁴| / Σ |du + i dv|⁴ reaches this is a
 #: square: its yaw is known modulo 90° (:func:`_square_yaw`). A square gives 0.43 (0.39-0.43 when
 #: pixelated, measured), a regular octagon or a disc 0.

@@ -43,5 +43,5 @@ seat_clearance: 0.001
 # The place teach (python -m drake_kitting.kitting.teach_place resin_part_1cm): an error-free
 # cycle left the part here in its seat (hanging tilted off the small pad, it rolls in the pad
 # during the transfer and pivots flat as it lands); the place pose is touched up by the opposite.
-place_residual: [0.000370, -0.000221]
-place_residual_yaw_deg: 0.159
+place_residual: [0.000417, -0.000378]
+place_residual_yaw_deg: 0.486
