@@ -248,22 +248,11 @@ phases:
     i_VFB: 1
     camera_feature: part
     tool_point: camera
-    # Metres per pixel at 0.1 m (f = 156 px): 6.4e-4; the yaw's rad per rad.
-    K_cam: [0.00064, 0.00064, 0, 0, 0, 1.0]
-    K_xa: [12, 12, 0, 0, 0, 4]
-    eps_arm: 0.005
-    settle_time: 0.04
-    min_duration: 0.05
-    timeout: 2.0
-  align_to_part_small_cup:
-    description: visual feedback (eq. 5, i_VFB = 1) from the small cup's closer view until the
-      part's feature is centred and at its taught yaw; the fingers keep their command
-    reference: current
-    i_VFB: 1
-    camera_feature: part
-    tool_point: camera
-    # Metres per pixel at 0.07 m (f = 156 px): 4.49e-4; the rest as align_to_part.
-    K_cam: [0.000449, 0.000449, 0, 0, 0, 1.0]
+    # Metres per pixel derived from the view before it (K_cam_from_view: its stand-off / the
+    # nominal focal length, e.g. 0.1 m / 156.4 px = 6.39e-4 for the large views, 0.07 m:
+    # 4.48e-4 for the small cup's); the yaw's rad per rad.
+    K_cam_from_view: true
+    K_cam: [0, 0, 0, 0, 0, 1.0]
     K_xa: [12, 12, 0, 0, 0, 4]
     eps_arm: 0.005
     settle_time: 0.04
@@ -325,8 +314,10 @@ phases:
     reference: current
     i_VFB: 1
     tool_point: camera
-    # eq. (5)'s K_cam: metres per pixel at 80 mm (focal length ~156 px at 320x240, 75 deg fov).
-    K_cam: [0.00051, 0.00051, 0, 0, 0, 1.0]
+    # eq. (5)'s K_cam: metres per pixel derived from approach_guide_mark's 80 mm
+    # (K_cam_from_view; focal length ~156.4 px at 320x240, 75 deg fov: 5.12e-4).
+    K_cam_from_view: true
+    K_cam: [0, 0, 0, 0, 0, 1.0]
     K_xa: [15, 15, 0, 0, 0, 8]
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
@@ -693,8 +684,10 @@ phases:
     offset: [0, 0, 0, 0, 0, 0]
     i_VFB: 1
     tool_point: camera
-    # Metres per pixel at 130 mm (f ~156 px).
-    K_cam: [0.00083, 0.00083, 0, 0, 0, 1.0]
+    # Metres per pixel derived from approach_guide_mark_pinch_2's 130 mm (K_cam_from_view;
+    # f ~156.4 px: 8.31e-4).
+    K_cam_from_view: true
+    K_cam: [0, 0, 0, 0, 0, 1.0]
     K_xa: [15, 15, 0, 0, 0, 8]
     eps_arm: 0.004
     eps_hnd: 0.3

@@ -213,6 +213,7 @@ def test_missing_task_file(capsys, no_simulation, tmp_path):
         ({"suction__vacuum_kpa": float("nan")}, "suction.vacuum_kpa", "must be finite"),
         ({"pad_sensor__push_scale": [1.0, 1.0]}, "pad_sensor.push_scale", "expected shape 6"),
         ({"camera__fov_y_deg": 0.0}, "camera.fov_y_deg", "must be > 0"),
+        ({"camera__focal_scale": -1.1}, "camera.focal_scale", "must be > 0"),
         ({"arm__zz": 1}, "arm.zz", "unknown key"),
         ({"parts": [{"part": "no_such_part"}]}, "parts[0].part", "unknown part"),
         ({"seed": -1}, "seed", "must be within"),

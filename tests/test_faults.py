@@ -284,16 +284,14 @@ def test_vacuum_loss_before_the_pick_is_no_seal_in_the_suck_phase():
 
 
 def test_camera_blackout_in_a_vision_phase_is_no_camera_feature_there():
-    record = _run("resin_part_1cm", "camera_blackout:on_phase=align_to_part_small_cup")
-    _failed(
-        record, "no camera feature in phase align_to_part_small_cup", "align_to_part_small_cup"
-    )
+    record = _run("resin_part_1cm", "camera_blackout:on_phase=align_to_part")
+    _failed(record, "no camera feature in phase align_to_part", "align_to_part")
     assert 0.0 < _latency(record) <= 2.0 + 2 * DT  # the vision phase's timeout
 
 
 def test_no_feature_before_a_vision_phase_fails_that_phase():
     record = _run("resin_part_1cm", "no_feature:at=0.3")
-    phase = "align_to_part_small_cup"
+    phase = "align_to_part"
     _failed(record, f"no camera feature in phase {phase}", phase)
     assert record.failure_time_s <= _phase_start(record, phase) + 2.0 + 2 * DT
 

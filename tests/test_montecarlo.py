@@ -7,7 +7,9 @@ the missing ones, giving the uninterrupted run's records.
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import os
 import subprocess
 import sys
@@ -40,13 +42,31 @@ def test_camera_scale_error_changes_the_true_cameras_focal_length_only():
     """The trial's true camera has focal (1 + e) x nominal; the controller's K_cam is untouched."""
     from drake_kitting.config.scenario import load_scenario
     from drake_kitting.kitting.montecarlo import trial_spec
+    from drake_kitting.kitting.trial import TrialSpec, resolve
     from drake_kitting.station.camera import camera_info
 
     nominal = camera_info(load_scenario().camera)
     d, spec = draw(5, 2), trial_spec("resin_part_1cm", 5, 2)
+    assert abs(d.camera_scale - 1.0) > 0.05  # a draw that moves the focal length visibly
     true = camera_info(spec.scenario.camera)
     assert true.focal_y() == pytest.approx(nominal.focal_y() * d.camera_scale, rel=1e-12)
+    assert true.focal_x() == true.focal_y()
     assert (true.width(), true.height()) == (nominal.width(), nominal.height())
+    # The scenario keeps the nominal camera, with the error beside it.
+    assert spec.scenario.camera.fov_y_deg == load_scenario().camera.fov_y_deg
+    assert spec.scenario.camera.focal_scale == d.camera_scale
+    assert spec.scenario.camera.nominal_focal_px() == nominal.focal_y()
+    # Bit for bit the camera Monte Carlo drew before focal_scale (its fov_y_deg scaled).
+    half = math.radians(load_scenario().camera.fov_y_deg) / 2.0
+    fov = math.degrees(2.0 * math.atan(math.tan(half) / d.camera_scale))
+    before = camera_info(dataclasses.replace(load_scenario().camera, fov_y_deg=fov))
+    assert (true.fov_y(), true.focal_y()) == (before.fov_y(), before.focal_y())
+    # The phases' K_cam, derived from the views' stand-offs, are the nominal camera's.
+    drawn = dict(resolve(spec).task.phases)
+    plain = dict(resolve(TrialSpec(part="resin_part_1cm")).task.phases)
+    for name, d_view in (("align_to_part", 0.07), ("align_to_guide_mark", 0.08)):
+        assert drawn[name].K_cam == plain[name].K_cam
+        assert drawn[name].K_cam[0][0] == d_view / nominal.focal_x()
 
 
 def test_same_seeds_give_identical_records_serially_and_in_a_process_pool():

@@ -1,6 +1,7 @@
 """Phase library and task files: typed loading, gain shapes, and one-line errors for bad input."""
 
 import math
+import re
 import textwrap
 
 import numpy as np
@@ -12,6 +13,7 @@ from drake_kitting.config.phases import (
     load_task,
     phase_from_data,
 )
+from drake_kitting.config.scenario import CameraConfig
 from drake_kitting.controller.parameters import PhaseParameters
 from drake_kitting.errors import InputError
 from drake_kitting.paths import PHASES_DIR
@@ -183,3 +185,82 @@ def test_grip_scale_multiplies_the_holding_phases_set_points_only():
     assert close.f_fng_ref == dict(task.phases)["close_pinch_3"].f_fng_ref
     lift = dict(scaled.phases)["lift_pinch_3"]
     assert lift.f_fng_ref == pytest.approx([0.00225, 0.00225, 0.0045])
+
+
+VIEW_LIBRARY = """
+phases:
+  view:
+    reference: pick_view
+    tool_point: camera
+    offset: [0, 0, -0.1, 0, 0, 0]
+  align:
+    reference: current
+    i_VFB: 1
+    tool_point: camera
+    K_cam_from_view: true
+    K_cam: [0, 0, 0, 0, 0, 1.0]
+"""
+
+
+@pytest.mark.parametrize(
+    "extra, where, message",
+    [
+        ("  bad: {K_cam_from_view: true}\n", "phases.bad.K_cam_from_view", "needs i_VFB: 1"),
+        (
+            "  bad: {i_VFB: 1, K_cam_from_view: true, K_cam: [0.0006, 0.0006, 0, 0, 0, 1]}\n",
+            "phases.bad.K_cam",
+            r"its x and y entries must be 0 with K_cam_from_view .*K_cam\[0\]\[0\] = 0.0006",
+        ),
+    ],
+)
+def test_k_cam_from_view_needs_visual_feedback_and_no_given_pixel_scale(
+    tmp_path, extra, where, message
+):
+    path = write(tmp_path, "lib.yaml", VIEW_LIBRARY + extra)
+    with pytest.raises(InputError) as err:
+        load_phase_library(path)
+    assert re.match(rf"{re.escape(str(path))}: {re.escape(where)}: {message}", str(err.value))
+    assert "\n" not in str(err.value)
+
+
+def test_k_cam_from_view_needs_a_camera_placing_phase_before_it(tmp_path):
+    lib = write(tmp_path, "library.yaml", VIEW_LIBRARY)
+    assert load_task(write(tmp_path, "ok.yaml", f"library: {lib.name}\nphases: [view, align]\n"))
+    task = write(tmp_path, "t.yaml", f"library: {lib.name}\nphases: [align, view]\n")
+    with pytest.raises(InputError) as err:
+        load_task(task)
+    text = str(err.value)
+    assert text.startswith(f"{task}: phases[0]: phase 'align' has K_cam_from_view but no earlier")
+    assert "\n" not in text
+
+
+@pytest.mark.parametrize(
+    "task, stand_offs",
+    [
+        ("large_suction", {"align_to_part": 0.1}),
+        ("small_suction", {"align_to_part": 0.07, "align_to_guide_mark": 0.08}),
+        ("pinch_2", {"align_to_part": 0.1, "align_to_guide_mark_pinch_2": 0.13}),
+        ("pinch_3", {"align_to_part": 0.1}),
+    ],
+)
+def test_view_pixel_scale_is_the_view_stand_off_over_the_focal_length(task, stand_offs):
+    """Eq. (5)'s K_cam x and y: metres per pixel at the nearest earlier camera view's stand-off
+    (the one the feature is seen from), with the nominal focal length; the rest as written."""
+    f = CameraConfig().nominal_focal_px()
+    assert f == pytest.approx(156.387, abs=1e-3)  # 320 x 240, 75 deg
+    loaded = load_task(PHASES_DIR / "tasks" / f"{task}.yaml")
+    resolved = loaded.with_view_pixel_scale(f)
+    assert resolved.phase_names == loaded.phase_names
+    for (name, before), (_, after) in zip(loaded.phases, resolved.phases, strict=True):
+        if name not in stand_offs:
+            assert after == before, name
+            continue
+        assert before.K_cam_from_view and not after.K_cam_from_view
+        K = np.array(after.K_cam)
+        d = stand_offs[name]
+        assert K[0, 0] == K[1, 1] == d / f, name
+        # Within 0.5 % of the hand-computed values the library held before (3 digits).
+        hand = {0.1: 0.00064, 0.07: 0.000449, 0.08: 0.00051, 0.13: 0.00083}[d]
+        assert K[0, 0] == pytest.approx(hand, rel=5e-3)
+        assert np.array_equal(np.delete(np.delete(K, [0, 1], 0), [0, 1], 1), np.diag([0, 0, 0, 1]))
+        assert np.count_nonzero(K[:2]) == 2

@@ -170,6 +170,13 @@ class Phase:
       (the default): per finger, as eq. (4).
     * ``K_cam``: eq. (5)'s pixel → metre (and rad → rad) conversion, world axes. Per phase because
       metres per pixel depend on the camera's distance to the feature.
+    * ``K_cam_from_view`` (our addition): K_cam's x and y entries (metres per pixel) are derived
+      when the trial is resolved (:meth:`Task.with_view_pixel_scale`), d / f: d the camera's
+      stand-off |offset z| in the task's nearest earlier phase that placed the camera over the
+      feature (``tool_point: camera`` and a reference other than ``current`` or ``none``: the
+      view or mark approach), f the nominal camera's focal length [px]
+      (``CameraConfig.nominal_focal_px``). Only with ``i_VFB: 1``, K_cam's x and y rows and
+      columns left 0 (its other entries, e.g. the yaw's 1.0, stay as written).
     * ``suction``: cups whose valve is open in this phase (``hand_geometry.cup_names()``).
     * ``require_vacuum``: cups that must read sealed before the phase may finish.
     * ``hold_vacuum``: cups that must stay sealed (after ``min_duration``): else failure.
@@ -217,6 +224,7 @@ class Phase:
     f_fng_ref: list[float] = vec(3)
     grip_sides: list[list[int]] = field(default_factory=list)
     K_cam: list[list[float]] = gain6()
+    K_cam_from_view: bool = False
     suction: list[str] = field(default_factory=list)
     require_vacuum: list[str] = field(default_factory=list)
     hold_vacuum: list[str] = field(default_factory=list)
@@ -250,6 +258,28 @@ class Task:
     @property
     def phase_names(self) -> list[str]:
         return [n for n, _ in self.phases]
+
+    def with_view_pixel_scale(self, focal_px: float) -> "Task":
+        """This task with its ``K_cam_from_view`` phases' K_cam x and y entries set to d / f:
+        metres per pixel of a feature at the camera's stand-off d (|offset z| of the nearest
+        earlier phase placing the camera, :func:`view_phase_index`) seen with focal length
+        ``focal_px`` = f (the nominal camera's [px]: the controller's belief, which a true
+        camera's calibration error does not change). The phases' flag is then cleared: they
+        hold their K_cam as if given (and pass the phase checks again, e.g. an overlay's)."""
+        if not any(p.K_cam_from_view for _, p in self.phases):
+            return self
+        phases = []
+        for k, (n, p) in enumerate(self.phases):
+            if p.K_cam_from_view:
+                view = view_phase_index(self, k)
+                if view is None:
+                    raise InputError(self.file, f"phases[{k}]", _NO_VIEW.format(n))
+                scale = abs(self.phases[view][1].offset[2]) / focal_px
+                K_cam = [list(row) for row in p.K_cam]
+                K_cam[0][0] = K_cam[1][1] = scale
+                p = dataclasses.replace(p, K_cam=K_cam, K_cam_from_view=False)
+            phases.append((n, p))
+        return Task(name=self.name, phases=phases, file=self.file)
 
     def with_grip_scale(self, scale: float) -> "Task":
         """This task with its holding phases' ``f_fng_ref`` times ``scale`` (the part's grip_scale).
@@ -318,6 +348,33 @@ class Task:
             for n, p in self.phases
         ]
         return Task(name=self.name, phases=phases, file=self.file)
+
+
+def places_camera(phase: Phase) -> bool:
+    """True if ``phase`` puts the palm camera at a stand-off from a feature: its tool point the
+    camera, aimed at a given pose (a reference other than ``current`` or ``none``)."""
+    return phase.tool_point == "camera" and phase.reference not in ("current", "none")
+
+
+def view_phase_index(task: Task, k: int) -> int | None:
+    """The index of the phase before ``task``'s phase ``k`` nearest to it that places the
+    camera (:func:`places_camera`): the view whose stand-off a ``K_cam_from_view`` phase sees
+    from; None if there is none."""
+    return next((j for j in range(k - 1, -1, -1) if places_camera(task.phases[j][1])), None)
+
+
+_NO_VIEW = (
+    "phase {!r} has K_cam_from_view but no earlier phase of the task places the camera "
+    "(tool_point: camera, a reference other than current or none)"
+)
+
+
+def _check_task(task: Task) -> Task:
+    """Checks across a task's phases: each ``K_cam_from_view`` phase has a view before it."""
+    for k, (name, phase) in enumerate(task.phases):
+        if phase.K_cam_from_view and view_phase_index(task, k) is None:
+            raise InputError(task.file, f"phases[{k}]", _NO_VIEW.format(name))
+    return task
 
 
 # --------------------------------------------------------------------------------------------
@@ -425,6 +482,22 @@ def _validate_phase(phase: Phase, file, path) -> None:
         raise InputError(
             file, f"{path}.offset_frame", "'world' needs a given-pose reference (pick, place, ...)"
         )
+    if phase.K_cam_from_view and phase.i_VFB != 1:
+        raise InputError(
+            file, f"{path}.K_cam_from_view", "needs i_VFB: 1 (K_cam is visual feedback's gain)"
+        )
+    if phase.K_cam_from_view:
+        given = [
+            (i, j) for i in range(6) for j in range(6) if (i < 2 or j < 2) and phase.K_cam[i][j]
+        ]
+        if given:
+            i, j = given[0]
+            raise InputError(
+                file,
+                f"{path}.K_cam",
+                "its x and y entries must be 0 with K_cam_from_view (derived from the view), "
+                f"got K_cam[{i}][{j}] = {phase.K_cam[i][j]}",
+            )
     if phase.timeout <= phase.min_duration:
         raise InputError(
             file,
@@ -493,7 +566,7 @@ def load_task(path: str | Path, library: dict[str, Phase] | None = None) -> Task
                 f"unknown phase {name!r} (not in {lib_name}; known: {', '.join(library)})",
             )
         phases.append((name, copy.deepcopy(library[name])))
-    return Task(name=path.stem, phases=phases, file=str(path))
+    return _check_task(Task(name=path.stem, phases=phases, file=str(path)))
 
 
 def make_task(name: str, phases: list[tuple[str, Phase]]) -> Task:
@@ -502,4 +575,4 @@ def make_task(name: str, phases: list[tuple[str, Phase]]) -> Task:
     for phase_name, phase in phases:
         data = dataclasses.asdict(phase)
         checked.append((phase_name, phase_from_data(data, f"<{name}>", f"phases.{phase_name}")))
-    return Task(name=name, phases=checked, file=f"<{name}>")
+    return _check_task(Task(name=name, phases=checked, file=f"<{name}>"))

@@ -8,6 +8,7 @@ Poses are written ``[x, y, z, roll, pitch, yaw]`` in metres and degrees.
 """
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -93,7 +94,13 @@ class PadSensorConfig:
 
 @dataclass
 class CameraConfig:
-    """The palm RgbdSensor. It renders only while something enables it, at ``rate_hz``."""
+    """The palm RgbdSensor. It renders only while something enables it, at ``rate_hz``.
+
+    ``fov_y_deg`` is the nominal (calibrated) camera's vertical field of view: the phases' K_cam
+    derive from its focal length (:meth:`nominal_focal_px`). ``focal_scale`` is the true focal
+    length / the nominal one, a calibration error (Monte Carlo's draw): the camera renders, and
+    everything measured in its images is converted, with :meth:`true_fov_y_deg`.
+    """
 
     width: int = 320
     height: int = 240
@@ -101,6 +108,21 @@ class CameraConfig:
     rate_hz: float = num(60.0, positive=True)
     near: float = num(0.005, positive=True)
     far: float = num(2.0, positive=True)
+    #: True focal length / nominal: a calibration error (Monte Carlo's draw); 1: none.
+    focal_scale: float = num(1.0, positive=True)
+
+    def true_fov_y_deg(self) -> float:
+        """The true camera's vertical field of view [deg]: the nominal one with its focal length
+        times ``focal_scale``, fov_y = 2 atan(tan(fov_y / 2) / focal_scale)."""
+        if self.focal_scale == 1.0:
+            return self.fov_y_deg
+        half = math.radians(self.fov_y_deg) / 2.0
+        return math.degrees(2.0 * math.atan(math.tan(half) / self.focal_scale))
+
+    def nominal_focal_px(self) -> float:
+        """The nominal camera's focal length [px], (height / 2) / tan(fov_y / 2): that of Drake's
+        ``CameraInfo(width, height, fov_y)`` (square pixels: focal_x = focal_y)."""
+        return (self.height / 2) / math.tan(math.radians(self.fov_y_deg) / 2)
 
 
 @dataclass

@@ -7,8 +7,9 @@ Each trial draws, from its own seed (``numpy.random.SeedSequence([seed, k])``):
 * pad-sensor scale errors, uniform within ±30 % per cup for push-in and for tilt (the paper's
   claim that the sensors need no precise calibration, Abe et al. §2.2); sensor noise stays on;
 * a camera scale error, uniform within ±30 %: the true palm camera's focal length is the
-  nominal one times (1 + e) (its field of view changes accordingly), while the phases' K_cam
-  (eq. 5's pixel → metre factors) stay those of the nominal camera. The controller's
+  nominal one times (1 + e) (the camera's ``focal_scale``: its true field of view changes
+  accordingly), while the phases' K_cam (eq. 5's pixel → metre factors, derived from the
+  nominal ``fov_y_deg``) stay those of the nominal camera. The controller's
   pixel-to-metre belief is off by that much; the visual feedback drives Δcam to zero anyway.
 
 The same seed gives the same trial whatever the executor: a trial's draw depends only on its
@@ -25,7 +26,6 @@ the jobs a resumed run already has. ``generalize.py`` runs its jobs through the 
 from __future__ import annotations
 
 import dataclasses
-import math
 import multiprocessing
 import re
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -73,11 +73,10 @@ def draw(seed: int, k: int) -> Draw:
 
 
 def scaled_camera(camera, scale: float):
-    """``camera`` with its focal length times ``scale``: fov_y = 2 atan(tan(fov_y / 2) / scale)."""
-    half = math.radians(camera.fov_y_deg) / 2.0
-    return dataclasses.replace(
-        camera, fov_y_deg=math.degrees(2.0 * math.atan(math.tan(half) / scale))
-    )
+    """``camera`` with its true focal length times ``scale`` (its ``focal_scale``; the true
+    field of view is then 2 atan(tan(fov_y / 2) / scale), ``CameraConfig.true_fov_y_deg``),
+    while its nominal ``fov_y_deg``, which the phases' K_cam derive from, stays."""
+    return dataclasses.replace(camera, focal_scale=camera.focal_scale * scale)
 
 
 def trial_spec(

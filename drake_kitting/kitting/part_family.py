@@ -86,13 +86,9 @@ LARGE_SUCTION_YAW = 0.0
 SEAT_CLEARANCE = {"small_suction": 0.001, "pinch_2": 0.003}
 
 
-def _focal_px() -> float:
-    c = CameraConfig()
-    return (c.height / 2) / math.tan(math.radians(c.fov_y_deg) / 2)
-
-
-#: The default palm camera's focal length [px] (320 x 240, 75° vertical field of view).
-FOCAL_PX = _focal_px()
+#: The default palm camera's focal length [px] (320 x 240, 75° vertical field of view; no
+#: calibration error: its nominal and true focal lengths are one).
+FOCAL_PX = CameraConfig().nominal_focal_px()
 #: The default palm camera's image size [px].
 IMAGE_PX = CameraConfig().width * CameraConfig().height
 #: The camera-to-feature distances the area limits allow for [m].

@@ -235,7 +235,7 @@ MARK_AREA_FACTORS = (0.5, 2.0)
 
 def _mark_area_px(task, camera, area: float) -> tuple[float, float]:
     """[min, max] pixel area of the guide mark seen from the task's ``mark`` phase (its offset's
-    stand-off) by the nominal camera; the default range [20, 5000] if the task has none.
+    stand-off) by the (true) camera; the default range [20, 5000] if the task has none.
     Measured: the 2-finger pinch looks at the mark from 130 mm with its dark cups in view; the
     largest dark blob within [20, 5000] px was a cup (du +23 px, yaw -90°), not the bar (about
     210 px, 55 px left of the centre)."""
@@ -318,15 +318,18 @@ def resolve(
     the spec's faults came from."""
     part = part or load_part(spec.part)
     task = task or load_task(spec.task or part_task_path(part))
+    scenario = _scenario_for(spec, part)
     rules = RULES
     if spec.params is not None:
         task, rules = spec.params.apply(task), spec.params.rules
+    # Eq. (5)'s metres per pixel from the nominal camera (a calibration error, the camera's
+    # focal_scale, is the truth's: the controller does not know it).
+    task = task.with_view_pixel_scale(scenario.camera.nominal_focal_px())
     task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()
-    scenario = _scenario_for(spec, part)
     names = task.phase_names
     faults = validate_faults(scenario.faults, scenario_file, "faults", names) + validate_faults(
         spec.faults, *faults_source, names

@@ -41,8 +41,10 @@ RENDERER = "drake_kitting_vtk"
 
 
 def camera_info(config: CameraConfig) -> CameraInfo:
-    """The pinhole intrinsics of the palm camera."""
-    return CameraInfo(config.width, config.height, np.radians(config.fov_y_deg))
+    """The pinhole intrinsics of the palm camera: the true camera's (``focal_scale`` applied,
+    ``CameraConfig.true_fov_y_deg``), which renders; the phases' K_cam are the nominal one's
+    (``CameraConfig.nominal_focal_px``)."""
+    return CameraInfo(config.width, config.height, np.radians(config.true_fov_y_deg()))
 
 
 def add_renderer(scene_graph: SceneGraph) -> None:

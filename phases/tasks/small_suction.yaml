@@ -3,7 +3,7 @@
 # fixture's mark by visual feedback, and the given place pose is corrected by what it found.
 phases:
   - view_part_small_cup
-  - align_to_part_small_cup
+  - align_to_part
   - approach_pick_by_view_small_cup
   - descend_to_part_small_cup
   - suck_small_cup
