@@ -68,7 +68,7 @@ def _palm_monitor(rig):
         X_WP = rig.frame_pose("palm")
         log.append((context.get_time(), p_W, X_WP.inverse().multiply(p_W)))
 
-    rig.simulator.set_monitor(lambda c: (record(c), None)[1])
+    rig.station.attach(rig.simulator, lambda c: (record(c), None)[1])
     return log
 
 

@@ -58,7 +58,7 @@ def _monitor(rig, frame):
             )
         )
 
-    rig.simulator.set_monitor(lambda c: (record(c), None)[1])
+    rig.station.attach(rig.simulator, lambda c: (record(c), None)[1])
     return log
 
 
@@ -291,6 +291,7 @@ def test_everything_at_rest_for_two_seconds_does_not_drift():
     s = load_scenario()
     station = make_station(s, camera=False)
     sim = Simulator(station.diagram)
+    station.attach(sim)
     ctx = sim.get_mutable_context()
     fix_default_inputs(station, ctx)
     plant = station.plant

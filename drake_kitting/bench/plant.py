@@ -38,6 +38,7 @@ from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import add_plant
 from drake_kitting.station.idle_lock import IdleLock, IdleLockApplier
 from drake_kitting.station.indexing import instance_actuator_indices
+from drake_kitting.station.seal_hold import SealHoldApplier
 
 #: Largest difference [m] between the part's final position in the run and in its replay.
 REPLAY_TOLERANCE = 1e-6
@@ -61,8 +62,9 @@ def record_cycle(
 ):
     """Run one kitting cycle of ``part``; returns ``(record, trial, initial, steps)``: the trial
     record, the trial, the plant's initial ``(time, discrete state)`` and, per Simulator step,
-    ``(time, arm desired state, hand desired state, spatial forces, joint locks)``, the locks the
-    idle-joint lock applied for the next step (``station/idle_lock.py``; None without it).
+    ``(time, arm desired state, hand desired state, spatial forces, joint locks, lip holds)``,
+    the locks the idle-joint lock applied for the next step (``station/idle_lock.py``; None
+    without it) and the sealed lips' hold (``station/seal_hold.py``, ``SealHoldApplier.state``).
 
     Without the camera the part's camera-free task is run (as ``drake-kitting bench`` does);
     ``time_limit`` cuts the cycle short (tests); ``scenario``: the world (default
@@ -90,6 +92,7 @@ def record_cycle(
     initial: list = []
     applier = trial.station.idle_lock_applier
     joints = applier.joints if applier is not None else None
+    hold = trial.station.seal_hold
 
     def monitor(root_context):
         c = plant.GetMyContextFromRoot(root_context)
@@ -97,10 +100,14 @@ def record_cycle(
             initial.append((c.get_time(), c.get_discrete_state_vector().CopyToVector()))
         arm_x, hand_x, forces = (p.Eval(c) for p in ports)
         locks = tuple(j.is_locked(c) for j in joints) if joints is not None else None
-        steps.append((c.get_time(), arm_x.copy(), hand_x.copy(), _copy_forces(forces), locks))
+        holds = hold.state() if hold is not None else ()
+        steps.append(
+            (c.get_time(), arm_x.copy(), hand_x.copy(), _copy_forces(forces), locks, holds)
+        )
         return EventStatus.DidNothing()
 
-    # The station's own between-step work (the idle-joint locks) first, then the recording.
+    # The station's own between-step work (the lips' hold, the idle-joint locks) first, then
+    # the recording.
     trial.station.attach(trial.simulator, monitor)
     record, trial = run_trial(spec, trial=trial)
     trial.simulator.clear_monitor()
@@ -115,7 +122,7 @@ def replay(scenario, initial, steps) -> dict:
     idle joints, an ``idle_lock`` decides them in the replay from the recorded hand set-points
     (its finger command taken as the driver's set-point) and the replay's own geometry."""
     builder = DiagramBuilder()
-    plant, scene_graph, arm, hand, _, _ = add_plant(builder, scenario)
+    plant, scene_graph, arm, hand, _, _, seal_links = add_plant(builder, scenario)
     recorded_locks = steps[0][4] is not None
     idle = None
     if scenario.lock_idle_joints and not recorded_locks:
@@ -158,7 +165,14 @@ def replay(scenario, initial, steps) -> dict:
     simulator.Initialize()
     clock, cpu_clock = time.perf_counter, time.process_time
     wall, cpu = [], []
-    for (t, arm_x, hand_x, forces, locks), (t_next, *_) in zip(steps[:-1], steps[1:], strict=True):
+    # The lips' hold as the run applied it (``station/seal_hold.py``).
+    hold = None
+    if seal_links:
+        hold = SealHoldApplier(plant, hand, None, seal_links, scenario.suction)
+        hold.reset(context)
+    for (t, arm_x, hand_x, forces, locks, holds), (t_next, *_) in zip(
+        steps[:-1], steps[1:], strict=True
+    ):
         if t_next <= t:
             continue
         arm_in.FixValue(pc, arm_x)
@@ -168,6 +182,8 @@ def replay(scenario, initial, steps) -> dict:
             for joint, lock in zip(joints, locks, strict=True):
                 if lock != joint.is_locked(pc):
                     (joint.Lock if lock else joint.Unlock)(pc)
+        if hold is not None:
+            hold.apply_state(context, holds)
         if idle is not None:
             idle_desired.FixValue(ic, hand_x)
             idle_command.FixValue(ic, hand_x[slots])

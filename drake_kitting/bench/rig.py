@@ -108,6 +108,7 @@ def build_rig(
         logs[name] = sink
     diagram = builder.Build()
     simulator = Simulator(diagram)
+    station.attach(simulator)
     context = simulator.get_mutable_context()
     station.set_arm_position(context, q0)
     station.set_finger_position(context, q_fingers0)

@@ -71,6 +71,13 @@ class SuctionConfig:
     area_ratio: float = num(0.8, positive=True, max=1.0)
     #: Pressure sensor quantum [kPa].
     sensor_quantum_kpa: float = num(0.1, nonnegative=True)
+    #: The sealed lip's hold (``station/seal_hold.py``, ``scenarios/seal_hold.yaml``): each of
+    #: its six shear links' stiffness [N/m] (0: no hold, contact friction alone, the default),
+    #: their damping as stiffness times this [s], and the shear the links carry before the lip
+    #: slips, as a fraction of the vacuum's pull P·A_eff (beside the contact's friction).
+    hold_stiffness: float = num(0.0, nonnegative=True)
+    hold_damping_time: float = num(0.01, nonnegative=True)
+    hold_friction: float = num(3.0, positive=True)
 
 
 @dataclass

@@ -369,6 +369,7 @@ def build_trial(spec: TrialSpec | TrialInputs, meshcat=None) -> Trial:
     diagram = builder.Build()
     diagram.set_name("kitting_cell")
     simulator = Simulator(diagram)
+    station.attach(simulator)
     return Trial(
         spec,
         part,

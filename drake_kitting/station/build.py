@@ -58,7 +58,7 @@ from pydrake.multibody.parsing import (
     ProcessModelDirectives,
 )
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import MatrixGain
 
 from drake_kitting.config.part import PartSpec, load_part
@@ -70,9 +70,9 @@ from drake_kitting.station.arm_driver import ArmDriver
 from drake_kitting.station.camera import CameraShutter, add_palm_camera
 from drake_kitting.station.hand_driver import HandDriver
 from drake_kitting.station.idle_lock import IdleLock, IdleLockApplier
-from drake_kitting.station.idle_lock import attach as attach_idle_lock
 from drake_kitting.station.indexing import instance_actuator_indices, instance_position_indices
 from drake_kitting.station.pad_sensor import PadSensors
+from drake_kitting.station.seal_hold import SealHoldApplier, add_seal_constraints
 from drake_kitting.station.suction import SuctionCups
 
 ARM_JOINTS = list(ARM_JOINT_NAMES)
@@ -123,15 +123,30 @@ class Station:
     #: scenario's ``lock_idle_joints``).
     idle_lock: object = None
     idle_lock_applier: object = None
+    #: The sealed lips' hold (``seal_hold.py``; None when the scenario has none).
+    seal_hold: object = None
 
     def attach(self, simulator, monitor=None) -> None:
         """Make ``simulator`` (of a diagram holding this station) run what the station does
-        between steps: apply the idle-joint locks (``idle_lock.py``; nothing without them).
-        ``monitor``: another Simulator monitor to call after every step as well."""
-        if self.idle_lock_applier is not None:
-            attach_idle_lock(simulator, self.idle_lock_applier, monitor)
-        elif monitor is not None:
-            simulator.set_monitor(monitor)
+        between steps: apply the sealed lips' hold (``seal_hold.py``) and the idle-joint locks
+        (``idle_lock.py``), each if the scenario has it. ``monitor``: another Simulator monitor
+        to call after every step as well. Every simulator of a station must be attached (the
+        hold's links are inert until then)."""
+        hold, locks = self.seal_hold, self.idle_lock_applier
+        if hold is not None:
+            hold.reset_on_initialize()
+
+        def on_step(root_context):
+            if hold is not None:
+                hold(root_context)
+            if locks is not None:
+                locks(root_context)
+            if monitor is not None:
+                return monitor(root_context)
+            return EventStatus.DidNothing()
+
+        if hold is not None or locks is not None or monitor is not None:
+            simulator.set_monitor(on_step)
 
     def part_pose(self, context, k: int = 0) -> RigidTransform:
         """Ground truth for scoring: the true pose of part k in world."""
@@ -205,8 +220,9 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
     scenario's time step, SAP-family contact, hydroelastic with fallback) and its SceneGraph,
     with the arm, the hand, the scene and the scenario's parts at their true poses.
 
-    Returns ``(plant, scene_graph, arm, hand, part_specs, part_bodies)``. ``make_station`` wires
-    the raw layer around it; ``bench_plant`` replays a cycle on it alone.
+    Returns ``(plant, scene_graph, arm, hand, part_specs, part_bodies, seal_links)``, the last
+    the sealed lips' hold links (``seal_hold.py``; empty when the scenario has no hold).
+    ``make_station`` wires the raw layer around it; ``bench_plant`` replays a cycle on it alone.
     """
     config = MultibodyPlantConfig(
         time_step=scenario.time_step,
@@ -224,6 +240,9 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
     # The arm's and hand's own controllers compensate their weight (as a UR's does).
     plant.set_gravity_enabled(arm, False)
     plant.set_gravity_enabled(hand, False)
+    seal_links = {}
+    if scenario.suction.hold_stiffness > 0.0:
+        seal_links = add_seal_constraints(plant, hand, bodies, scenario.suction)
     plant.Finalize()
     _filter_unreachable_pairs(plant, scene_graph, arm, hand, [conveyor, fixture, table], bodies)
 
@@ -237,7 +256,7 @@ def add_plant(builder: DiagramBuilder, scenario: Scenario):
     )
     plant.SetDefaultPositions(hand, q_hand)
 
-    return plant, scene_graph, arm, hand, specs, bodies
+    return plant, scene_graph, arm, hand, specs, bodies, seal_links
 
 
 def pad_sensor_config(scenario: Scenario):
@@ -267,7 +286,7 @@ def make_station(
     RgbdSensor and its renderer (tests of pure mechanics may leave it out).
     """
     builder = DiagramBuilder()
-    plant, scene_graph, arm, hand, specs, bodies = add_plant(builder, scenario)
+    plant, scene_graph, arm, hand, specs, bodies, seal_links = add_plant(builder, scenario)
 
     dt = scenario.time_step
     # Arm: joint-rate command → desired state of its PD actuators.
@@ -374,6 +393,9 @@ def make_station(
             "finger_position_command", idle_lock.GetInputPort("finger_position_command")
         )
         applier = IdleLockApplier(plant, idle_lock)
+    seal_hold = None
+    if seal_links:
+        seal_hold = SealHoldApplier(plant, hand, suction, seal_links, scenario.suction)
 
     builder.ExportOutput(plant.get_body_poses_output_port(), "ground_truth_body_poses")
     builder.ExportOutput(suction.GetOutputPort("suction_seal"), "ground_truth_suction_seal")
@@ -401,6 +423,7 @@ def make_station(
         render_scene_graph=render_scene_graph,
         idle_lock=idle_lock,
         idle_lock_applier=applier,
+        seal_hold=seal_hold,
     )
 
 

@@ -1,0 +1,240 @@
+"""A sealed cup holds its part at position level: the lip's elastic hold (raw data layer).
+
+A held part's pose relative to its cup must not depend on the plant's step. With friction
+alone it does: SAP's friction acts on velocities, and a free part's pose is integrated
+differently from the cup's (a floating body's first-order update against the arm's joint-space
+one), so a part at rest in a sealed cup slides at about 1.4 µm per mm the cup travels at a 1 ms
+step, twice that at 2 ms, with a lip shear force of 1 mN (docs/design_notes.md, sessions 13 and
+14). A real sealed lip holds its part elastically: it shears a little under load and slips when
+the load exceeds what the seal's friction holds.
+
+This module models that hold. Per cup and part, six SAP distance constraints
+(``MultibodyPlant.AddDistanceConstraint``) tie three points of the cup (the lip's centre and
+points :data:`LINK` out along the lip's x and y) to where the part was at the moment the hold
+began, each through two links of length :data:`LINK` along the lip's x and y: a shear and
+torsion hold. Along the cup's axis only the contact and the pad's compliance act, as without
+the hold. The links are inactive until a hold begins; each is a spring of stiffness
+``SuctionConfig.hold_stiffness`` and damping ``hold_stiffness · hold_damping_time``, in
+parallel with the lip's contact friction.
+
+**Decision** (every step, from the suction system's own state, never the controller's):
+
+* *hold* when cup k's valve is open, its seal factor is 1 and its vacuum has reached
+  :data:`HOLD_PRESSURE` of the supply's: the links are set to the present poses (zero
+  stretch) and activated;
+* *slip* when a held point's shear stretch |e| exceeds what the hold may carry,
+  ``3 k |e| > hold_friction · P · A_eff`` (P the cup's present vacuum): the links are set to
+  the present poses again, so the part moves on by what the spring had given (elasto-plastic
+  stick–slip at the lip). The contact friction acts besides: it resists the links' correction
+  too (measured: the links stretched until their pull matched it, about 2 N on the small cup,
+  so a ``hold_friction`` of 1.5 slipped every few ms and held nothing);
+* *free* when the valve shuts, the seal opens (factor < 1) or the vacuum falls below the
+  threshold: the links are deactivated and contact friction alone acts, as before the hold.
+
+Opt-in (``hold_stiffness`` 0 by default; ``scenarios/seal_hold.yaml`` turns it on) until it is
+validated on every grasp method. A deviation: the paper's world has no simulator, and this is
+our model of a suction pad's lip, not the paper's. Drake gives no system a way to change the
+plant's constraints (they are parameters of its context, drake issue #20571), so
+:class:`SealHoldApplier` runs from the Simulator's monitor between steps, as the idle-joint
+locks do (``idle_lock.py``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.multibody.plant import DistanceConstraintParams
+from pydrake.multibody.tree import BodyIndex
+
+from drake_kitting.config.scenario import SuctionConfig
+from drake_kitting.robot import hand_geometry as hg
+
+#: Length of each link [m]: the anchor sits this far from its lip point along a lip axis.
+LINK = 0.01
+#: The hold begins once the cup's vacuum reaches this fraction of the supply's.
+HOLD_PRESSURE = 0.9
+#: A link's stiffness [N/m] before the applier has set it (negligible: 1 µN at 1 m).
+IDLE_STIFFNESS = 1e-6
+#: Links per cup and part: three lip points, two links each, along the lip's x and y (the
+#: shear); along the cup's axis the contact and the pad's compliance act, as without the hold
+#: (a link there took the pad's few µm of push-in as stretch).
+LINKS_PER_HOLD = 6
+
+
+def _lip_points(radius: float) -> list[np.ndarray]:
+    """The held points in the lip frame: its centre, and :data:`LINK` out along x and along y
+    (at least the lip's radius: the hold's torsion, 2 k r², must beat the lip's friction
+    torque, or a part turns by its ratio; at the small lip's 3 mm that was about 1°)."""
+    r = max(radius, LINK)
+    return [np.zeros(3), np.array([r, 0.0, 0.0]), np.array([0.0, r, 0.0])]
+
+
+def add_seal_constraints(plant, hand, part_bodies, config: SuctionConfig) -> dict:
+    """Add every cup's hold links to every part, before ``Finalize``; returns
+    ``{(cup k, part body index): [constraint ids]}`` (inactive once :class:`SealHoldApplier`
+    has run at initialisation)."""
+    constraints = {}
+    for k, name in enumerate(hg.cup_names()):
+        cup = plant.GetBodyByName(name, hand)
+        for body in part_bodies:
+            ids = []
+            for i in range(LINKS_PER_HOLD):
+                e = np.zeros(3)
+                e[i % 2] = LINK
+                # Harmless until set: a simulator that never runs the applier (not attached,
+                # ``Station.attach``) gets links of negligible stiffness.
+                ids.append(
+                    plant.AddDistanceConstraint(
+                        cup, e, body, np.zeros(3), LINK, IDLE_STIFFNESS, 0.0
+                    )
+                )
+            constraints[(k, int(body.index()))] = ids
+    return constraints
+
+
+class SealHoldApplier:
+    """Applies the lip hold between steps (see the module docstring); call it with the root
+    context after every step (``Station.attach``). ``holds``: cup k → the part body it holds."""
+
+    def __init__(self, plant, hand, suction, constraints: dict, config: SuctionConfig):
+        self._plant = plant
+        self._suction = suction
+        self._constraints = constraints
+        self._config = config
+        self._all = [cid for ids in constraints.values() for cid in ids]
+        names = hg.cup_names()
+        self._cups = [plant.GetBodyByName(nm, hand) for nm in names]
+        self._X_CL = [
+            plant.GetFrameByName(f"{nm}_lip", hand).GetFixedPoseInBodyFrame() for nm in names
+        ]
+        radius = [hg.CUP_RADIUS[k % hg.CUPS_PER_FINGER] for k in range(hg.NUM_CUPS)]
+        # The held lip points and each link's anchor, in the cup's body frame.
+        self._p_CQ = []
+        self._p_CA = []
+        for k in range(hg.NUM_CUPS):
+            X = self._X_CL[k]
+            points = [X.multiply(p) for p in _lip_points(radius[k])]
+            self._p_CQ.append(points)
+            anchors = []
+            for i in range(LINKS_PER_HOLD):
+                e = np.zeros(3)
+                e[i % 2] = LINK
+                anchors.append(X.multiply(_lip_points(radius[k])[i // 2] + e))
+            self._p_CA.append(anchors)
+        self._area = [config.area_ratio * math.pi * r**2 for r in radius]
+        self._n_links = 3.0  # lip points sharing the load
+        self.holds: dict[int, int] = {}
+        #: Where each held point sits on its part (part body frame), per held cup.
+        self._p_OQ: dict[int, list[np.ndarray]] = {}
+        self._started = False
+        self.slips = 0
+
+    def reset_on_initialize(self) -> None:
+        """Its next call (the Simulator's at initialisation) first frees every link."""
+        self._started = False
+
+    def state(self) -> tuple:
+        """What it holds: ((cup k, part body, held points on the part), ...), hashable; a
+        replay re-applies it with :meth:`apply_state` (``bench/plant.py``)."""
+        return tuple(
+            (k, b, tuple(tuple(float(v) for v in p) for p in self._p_OQ[k]))
+            for k, b in sorted(self.holds.items())
+        )
+
+    def apply_state(self, root_context, state: tuple) -> None:
+        """Set the links to ``state`` (:meth:`state`), e.g. a recorded run's."""
+        if not self._started:
+            self.reset(root_context)
+        if state == self.state():
+            return
+        pc = self._plant.GetMyMutableContextFromRoot(root_context)
+        for k in list(self.holds):
+            self._free(pc, k)
+        for k, body, points in state:
+            self._set(pc, k, body, [np.array(p) for p in points])
+
+    def reset(self, root_context) -> None:
+        """Every link inactive, nothing held."""
+        pc = self._plant.GetMyMutableContextFromRoot(root_context)
+        for cid in self._all:
+            self._plant.SetConstraintActiveStatus(pc, cid, False)
+        self.holds.clear()
+        self._p_OQ.clear()
+        self._started = True
+
+    def _anchor(self, pc, k: int, body: int) -> None:
+        """Cup k's links to ``body`` set to the present poses (zero stretch) and active."""
+        plant = self._plant
+        part = plant.get_body(BodyIndex(body))
+        X_WC = plant.EvalBodyPoseInWorld(pc, self._cups[k])
+        X_OW = plant.EvalBodyPoseInWorld(pc, part).inverse()
+        X_OC = X_OW @ X_WC
+        self._set(pc, k, body, [X_OC.multiply(p) for p in self._p_CQ[k]])
+
+    def _set(self, pc, k: int, body: int, p_OQ: list) -> None:
+        """Cup k's links to ``body`` active, its lip points tied to ``p_OQ`` (part frame)."""
+        plant = self._plant
+        cup_index, part_index = self._cups[k].index(), BodyIndex(body)
+        k_link = self._config.hold_stiffness
+        d_link = k_link * self._config.hold_damping_time
+        for i, cid in enumerate(self._constraints[(k, body)]):
+            params = DistanceConstraintParams(
+                cup_index, self._p_CA[k][i], part_index, p_OQ[i // 2], LINK, k_link, d_link
+            )
+            plant.SetDistanceConstraintParams(pc, cid, params)
+            plant.SetConstraintActiveStatus(pc, cid, True)
+        self.holds[k] = body
+        self._p_OQ[k] = p_OQ
+
+    def _free(self, pc, k: int) -> None:
+        for cid in self._constraints[(k, self.holds.pop(k))]:
+            self._plant.SetConstraintActiveStatus(pc, cid, False)
+        del self._p_OQ[k]
+
+    def _stretch(self, pc, k: int) -> float:
+        """The largest shear [m] of a held lip point: its part point's displacement from it
+        across the cup's axis."""
+        plant = self._plant
+        X_WC = plant.EvalBodyPoseInWorld(pc, self._cups[k])
+        X_WO = plant.EvalBodyPoseInWorld(pc, plant.get_body(BodyIndex(self.holds[k])))
+        R_LW = (X_WC @ self._X_CL[k]).rotation().inverse()
+        return max(
+            float(np.linalg.norm(R_LW.multiply(X_WO.multiply(p_O) - X_WC.multiply(p_C))[:2]))
+            for p_O, p_C in zip(self._p_OQ[k], self._p_CQ[k], strict=True)
+        )
+
+    def __call__(self, root_context) -> None:
+        if not self._started:
+            self.reset(root_context)
+        n, c = hg.NUM_CUPS, self._config
+        sc = self._suction.GetMyContextFromRoot(root_context)
+        x = sc.get_discrete_state_vector().value()
+        command = self._suction.GetInputPort("suction_command").Eval(sc)
+        pc = None
+        for k in range(n):
+            body = int(x[2 * n + k])
+            pressure = x[k]
+            want = (
+                command[k] > 0.5
+                and body >= 0
+                and x[n + k] >= 1.0
+                and pressure >= HOLD_PRESSURE * c.vacuum_kpa
+            )
+            held = self.holds.get(k)
+            if held is None and not want:
+                continue
+            if pc is None:
+                pc = self._plant.GetMyMutableContextFromRoot(root_context)
+            if held is not None and (not want or held != body):
+                self._free(pc, k)
+                held = None
+            if not want:
+                continue
+            if held is None:
+                self._anchor(pc, k, body)
+                continue
+            capacity = c.hold_friction * pressure * 1e3 * self._area[k]
+            if self._n_links * c.hold_stiffness * self._stretch(pc, k) > capacity:
+                self._anchor(pc, k, body)
+                self.slips += 1
