@@ -400,8 +400,11 @@ def _cmd_generalize(args) -> int:
             raise InputError(
                 CMDLINE, "--keep-parts", f"no such directory {str(keep.parent)!r} for {keep}"
             )
+    scenario = _scenario_arg(args.scenario)
     params = _params_arg(args.params, seeds=[args.seed])
     header = generalize.run_header(methods, args.parts, args.seed, args.errors)
+    if args.scenario is not None:
+        header["scenario"] = args.scenario
     if args.params is not None:
         header["params"] = args.params
     keys = generalize.generalize_keys(methods, args.parts, args.seed)
@@ -436,6 +439,7 @@ def _cmd_generalize(args) -> int:
                 on_record=stream.write if stream is not None else None,
                 skip=done,
                 params=params,
+                scenario=scenario,
             )
     except KeyboardInterrupt:
         print(interrupted_message(stream), file=sys.stderr)
@@ -836,6 +840,9 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("experiment2", "montecarlo"),
         default="experiment2",
         help="the given poses' errors: Experiment 2's (default) or Monte Carlo draws",
+    )
+    g.add_argument(
+        "--scenario", default=None, help="scenario YAML (default: scenarios/default.yaml)"
     )
     g.add_argument("--workers", type=int, default=None, help="local worker processes (default 1)")
     g.add_argument(

@@ -15,8 +15,10 @@ from cli_checks import expect_exit_2
 
 from drake_kitting.cli import main
 from drake_kitting.config.part import load_part
+from drake_kitting.config.scenario import load_scenario
 from drake_kitting.kitting import generalize, part_family
 from drake_kitting.kitting.records import RecordStream
+from drake_kitting.paths import ROOT
 
 FIELDS = {
     "part",
@@ -98,6 +100,12 @@ def test_the_errors_are_experiment_2s_or_a_monte_carlo_draw():
     drawn = generalize.job_spec("x/p.yaml", 3, 2, "montecarlo")
     assert drawn.pick_error == draw(3, 2).pick_error
     assert drawn.scenario.pad_sensor.push_scale == draw(3, 2).push_scale
+    # A scenario (--scenario) reaches both kinds of trial.
+    world = load_scenario(ROOT / "scenarios" / "seal_hold.yaml")
+    assert generalize.job_spec("x/p.yaml", 3, 2, scenario=world).scenario == world
+    drawn = generalize.job_spec("x/p.yaml", 3, 2, "montecarlo", scenario=world)
+    assert drawn.scenario.suction == world.suction
+    assert drawn.scenario.pad_sensor.push_scale == draw(3, 2).push_scale
 
 
 def _tripwire(*args, **kwargs):
@@ -135,6 +143,7 @@ ALL = ["--method", "all", "--parts", "2"]
         ([*ALL, "--workers", "0"], ("--workers", "at least 1")),
         ([*ALL, "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], ("--workers",)),
         ([*ALL, "--scheduler", "localhost"], ("--scheduler", "HOST:PORT")),
+        ([*ALL, "--scenario", "no/such.yaml"], ("--scenario", "no such scenario file")),
     ],
 )
 def test_generalize_rejects(capsys, nothing_run, argv, needles):

@@ -57,6 +57,8 @@ class GeneralizeJob:
     errors: str = "experiment2"
     #: A phase-parameter overlay (``config/params.py``), or None.
     params: object = None
+    #: The world (a loaded ``Scenario``), or None: ``scenarios/default.yaml``.
+    scenario: object = None
 
     @property
     def name(self) -> str:
@@ -102,12 +104,12 @@ def generate_parts(methods, n: int, seed: int, directory) -> list[GeneralizeJob]
 
 
 def job_spec(
-    part: str, seed: int, index: int, errors: str = "experiment2", params=None
+    part: str, seed: int, index: int, errors: str = "experiment2", params=None, scenario=None
 ) -> TrialSpec:
     """The trial of generated part ``index`` (a part file ``part``) at the chosen errors, with
-    the phase-parameter overlay ``params`` (or None)."""
+    the phase-parameter overlay ``params`` (or None), in ``scenario`` (or the default world)."""
     if errors == "montecarlo":
-        return trial_spec(part, seed, index, params=params)
+        return trial_spec(part, seed, index, scenario=scenario, params=params)
     if errors != "experiment2":
         raise ValueError(f"errors must be one of {ERRORS}, got {errors!r}")
     return TrialSpec(
@@ -116,6 +118,7 @@ def job_spec(
         pick_error=list(PICK_ERROR_2),
         place_error=list(PLACE_ERROR_2),
         params=params,
+        scenario=scenario,
     )
 
 
@@ -142,7 +145,7 @@ def _part_file(job: GeneralizeJob):
 
 def _run_job(job: GeneralizeJob) -> TrialRecord:
     with _part_file(job) as path:
-        spec = job_spec(path, job.seed, job.index, job.errors, job.params)
+        spec = job_spec(path, job.seed, job.index, job.errors, job.params, job.scenario)
         try:
             record, _ = run_trial(spec, trial_index=job.index)
         except Exception as e:  # a generated part the pipeline cannot kit: a failed trial
@@ -174,15 +177,16 @@ def run_generalize(
     on_record=None,
     skip=(),
     params=None,
+    scenario=None,
 ) -> list[TrialRecord]:
     """Generate ``n`` parts of each of ``methods`` into ``directory`` and kit each once; the
     records in job order (less those of the job keys in ``skip``). Executors, ``progress`` and
     ``on_record`` as :func:`montecarlo.run_jobs`; ``params`` a phase-parameter overlay for
-    every trial, or None."""
+    every trial, or None; ``scenario`` the world (a ``Scenario``), or None (the default)."""
     if errors not in ERRORS:
         raise ValueError(f"errors must be one of {ERRORS}, got {errors!r}")
     jobs = [
-        GeneralizeJob(j.method, j.seed, j.index, j.path, j.text, errors, params)
+        GeneralizeJob(j.method, j.seed, j.index, j.path, j.text, errors, params, scenario)
         for j in generate_parts(methods, n, seed, directory)
     ]
     return run_jobs(
