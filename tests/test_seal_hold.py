@@ -79,3 +79,17 @@ def test_plant_only_replay_reproduces_a_run_with_the_hold():
     p_replay = r["plant"].EvalBodyPoseInWorld(r["plant_context"], body).translation()
     p_run = trial.station.part_pose(trial.context).translation()
     assert np.max(np.abs(p_run - p_replay)) <= bench_plant.REPLAY_TOLERANCE
+
+
+def test_a_scripted_rig_solves_its_poses_with_the_hold_in_the_plant():
+    """The hold's links are inactive until a cup seals: bench/scripted.py's IK (which adds the
+    plant's active constraints) must not see them (it failed on every pose before)."""
+    from drake_kitting.bench.scripted import hand_pose_ik
+
+    station = make_station(load_scenario(HOLD), camera=False)
+    plant = station.plant
+    palm = plant.GetFrameByName("palm", plant.GetModelInstanceByName("hand"))
+    q0 = load_scenario(HOLD).arm.initial_position
+    X_WP = plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), palm)
+    q = hand_pose_ik(plant, palm, X_WP, q0)
+    assert np.allclose(q, q0, atol=1e-3)

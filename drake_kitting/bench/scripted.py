@@ -4,16 +4,16 @@
 feed-forward twist plus a proportional pose correction, mapped to joint rates with the damped
 pseudo-inverse of the frame's Jacobian — and plays timed schedules of suction valves, finger
 targets and camera enable. It reads only the arm encoders. ``hand_pose_ik`` solves a hand pose
-with Drake's ``InverseKinematics`` to start a script at rest.
+with Drake's IK constraints to start a script at rest.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.inverse_kinematics import OrientationConstraint, PositionConstraint
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.solvers import Solve
+from pydrake.solvers import MathematicalProgram, Solve
 from pydrake.systems.framework import LeafSystem
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose, PiecewiseQuaternionSlerp
 
@@ -21,15 +21,24 @@ from pydrake.trajectories import PiecewisePolynomial, PiecewisePose, PiecewiseQu
 def hand_pose_ik(plant, frame, X_WF: RigidTransform, q_guess, tol=1e-5) -> np.ndarray:
     """Arm joint angles putting ``frame`` at ``X_WF`` (hand joints held at the guess' values)."""
     arm = plant.GetModelInstanceByName("ur5e")
-    ik = InverseKinematics(plant, with_joint_limits=True)
-    q = ik.q()
-    ik.AddPositionConstraint(
-        frame, np.zeros(3), plant.world_frame(), X_WF.translation() - tol, X_WF.translation() + tol
+    # A program of our own, not InverseKinematics: that adds every constraint of the plant, and
+    # the sealed lips' hold links (station/seal_hold.py) tie cups to parts only while sealed.
+    context = plant.CreateDefaultContext()
+    prog = MathematicalProgram()
+    q = prog.NewContinuousVariables(plant.num_positions(), "q")
+    prog.AddBoundingBoxConstraint(plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits(), q)
+    lo, hi = X_WF.translation() - tol, X_WF.translation() + tol
+    prog.AddConstraint(
+        PositionConstraint(plant, plant.world_frame(), lo, hi, frame, np.zeros(3), context), q
     )
-    ik.AddOrientationConstraint(frame, RotationMatrix(), plant.world_frame(), X_WF.rotation(), 1e-4)
-    q_full = plant.GetPositions(plant.CreateDefaultContext())
+    prog.AddConstraint(
+        OrientationConstraint(
+            plant, frame, RotationMatrix(), plant.world_frame(), X_WF.rotation(), 1e-4, context
+        ),
+        q,
+    )
+    q_full = plant.GetPositions(context)
     plant.SetPositionsInArray(arm, np.asarray(q_guess, dtype=float), q_full)
-    prog = ik.get_mutable_prog()
     arm_idx = [plant.GetJointByName(j.name(), arm).position_start() for j in _arm_joints(plant)]
     others = [i for i in range(plant.num_positions()) if i not in arm_idx]
     for i in others:
