@@ -73,11 +73,11 @@ class SuctionConfig:
     sensor_quantum_kpa: float = num(0.1, nonnegative=True)
     #: The sealed lip's hold (``station/seal_hold.py``, ``scenarios/seal_hold.yaml``): each of
     #: its six shear links' stiffness [N/m] (0: no hold, contact friction alone, the default),
-    #: their damping as stiffness times this [s], and the shear the links carry before the lip
-    #: slips, as a fraction of the vacuum's pull P·A_eff (beside the contact's friction).
+    #: their damping as stiffness times this [s], and the lip's net shear at which it slips, as
+    #: a multiple of μ N (μ the lip's and the part's friction, N the contact's normal force).
     hold_stiffness: float = num(0.0, nonnegative=True)
     hold_damping_time: float = num(0.01, nonnegative=True)
-    hold_friction: float = num(3.0, positive=True)
+    hold_friction: float = num(1.0, positive=True)
 
 
 @dataclass

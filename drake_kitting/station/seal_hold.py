@@ -22,12 +22,15 @@ parallel with the lip's contact friction.
 * *hold* when cup k's valve is open, its seal factor is 1 and its vacuum has reached
   :data:`HOLD_PRESSURE` of the supply's: the links are set to the present poses (zero
   stretch) and activated;
-* *slip* when a held point's shear stretch |e| exceeds what the hold may carry,
-  ``3 k |e| > hold_friction · P · A_eff`` (P the cup's present vacuum): the links are set to
-  the present poses again, so the part moves on by what the spring had given (elasto-plastic
-  stick–slip at the lip). The contact friction acts besides: it resists the links' correction
-  too (measured: the links stretched until their pull matched it, about 2 N on the small cup,
-  so a ``hold_friction`` of 1.5 slipped every few ms and held nothing);
+* *slip* when the lip's **net** shear on the part — the links' pull plus the contact's own
+  friction, across the cup's axis — exceeds what the seal's friction holds, ``hold_friction ·
+  μ · N`` (μ the lip's and the part's static friction, combined by Drake's rule; N the
+  contact's normal force, which carries the vacuum's pull): the links are set to the present
+  poses again. The net shear, because the two fight while the links undo the drift (the links
+  stretch until their pull matches the friction, about 2 N on the small cup, and the net stays
+  near zero), but add up under a real load (a guide push), so the lip slips at a real seal's
+  strength. (A threshold on the links' pull alone had to be 3 P·A to hold at all, and then
+  held guide-pushed parts too hard: docs/design_notes.md, session 14);
 * *free* when the valve shuts, the seal opens (factor < 1) or the vacuum falls below the
   threshold: the links are deactivated and contact friction alone acts, as before the hold.
 
@@ -40,8 +43,6 @@ locks do (``idle_lock.py``).
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 from pydrake.multibody.plant import DistanceConstraintParams
@@ -60,6 +61,23 @@ IDLE_STIFFNESS = 1e-6
 #: shear); along the cup's axis the contact and the pad's compliance act, as without the hold
 #: (a link there took the pad's few µm of push-in as stretch).
 LINKS_PER_HOLD = 6
+
+
+def _combined_mu_props(plant, inspector, cup, body: int) -> float:
+    """The lip's static μ on the part: the smallest of Drake's combinations 2 μa μb / (μa + μb)
+    over the two bodies' collision geometries."""
+    from pydrake.multibody.plant import CoulombFriction
+
+    def mus(b):
+        return [
+            inspector.GetProximityProperties(g)
+            .GetPropertyOrDefault("material", "coulomb_friction", CoulombFriction(1.0, 1.0))
+            .static_friction()
+            for g in plant.GetCollisionGeometriesForBody(b)
+        ]
+
+    pairs = [(x, y) for x in mus(cup) for y in mus(plant.get_body(BodyIndex(body)))]
+    return min((2 * x * y / (x + y) if x + y > 0 else 0.0) for x, y in pairs)
 
 
 def _lip_points(radius: float) -> list[np.ndarray]:
@@ -97,7 +115,11 @@ class SealHoldApplier:
     """Applies the lip hold between steps (see the module docstring); call it with the root
     context after every step (``Station.attach``). ``holds``: cup k → the part body it holds."""
 
-    def __init__(self, plant, hand, suction, constraints: dict, config: SuctionConfig):
+    def __init__(
+        self, plant, hand, suction, constraints: dict, config: SuctionConfig, inspector=None
+    ):
+        """``inspector``: the SceneGraph's model inspector (the lip's and the parts' friction
+        and the contact results' geometries; a replay that only re-applies states needs none)."""
         self._plant = plant
         self._suction = suction
         self._constraints = constraints
@@ -122,13 +144,13 @@ class SealHoldApplier:
                 e[i % 2] = LINK
                 anchors.append(X.multiply(_lip_points(radius[k])[i // 2] + e))
             self._p_CA.append(anchors)
-        self._area = [config.area_ratio * math.pi * r**2 for r in radius]
-        self._n_links = 3.0  # lip points sharing the load
         self.holds: dict[int, int] = {}
         #: Where each held point sits on its part (part body frame), per held cup.
         self._p_OQ: dict[int, list[np.ndarray]] = {}
         self._started = False
         self.slips = 0
+        self._mu = {}
+        self._inspector = inspector
 
     def reset_on_initialize(self) -> None:
         """Its next call (the Simulator's at initialisation) first frees every link."""
@@ -204,6 +226,49 @@ class SealHoldApplier:
             for p_O, p_C in zip(self._p_OQ[k], self._p_CQ[k], strict=True)
         )
 
+    def _net_shear_exceeds(self, pc, k: int, body: int) -> bool:
+        """Whether the lip's net shear on the part (the links' pull plus the contact's friction
+        across the cup's axis) exceeds the seal's friction, hold_friction · μ · N (N the contact's
+        normal force on the part, which carries the vacuum's pull)."""
+        plant = self._plant
+        X_WC = plant.EvalBodyPoseInWorld(pc, self._cups[k])
+        X_WO = plant.EvalBodyPoseInWorld(pc, plant.get_body(BodyIndex(body)))
+        R_LW = (X_WC @ self._X_CL[k]).rotation().inverse()
+        k_link = self._config.hold_stiffness
+        f = np.zeros(3)
+        for p_O, p_C in zip(self._p_OQ[k], self._p_CQ[k], strict=True):
+            e = R_LW.multiply(X_WO.multiply(p_O) - X_WC.multiply(p_C))
+            f[:2] -= k_link * e[:2]  # on the part, towards the lip point
+        results = plant.get_contact_results_output_port().Eval(pc)
+        cup_index, part_index = self._cups[k].index(), BodyIndex(body)
+        inspector = self._inspector
+        for i in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(i)
+            surface = info.contact_surface()
+            a = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_M())).index()
+            b = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_N())).index()
+            if {a, b} != {cup_index, part_index}:
+                continue
+            f_A = info.F_Ac_W().translational()  # on body A, the body of id_M
+            f += R_LW.multiply(f_A if a == part_index else -f_A)
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            a, b = info.bodyA_index(), info.bodyB_index()
+            if {a, b} != {cup_index, part_index}:
+                continue
+            f_B = info.contact_force()  # on body B
+            f += R_LW.multiply(f_B if b == part_index else -f_B)
+        normal = abs(f[2])
+        return (
+            float(np.hypot(f[0], f[1])) > self._config.hold_friction * self._mu_of(k, body) * normal
+        )
+
+    def _mu_of(self, k: int, body: int) -> float:
+        key = (k, body)
+        if key not in self._mu:
+            self._mu[key] = _combined_mu_props(self._plant, self._inspector, self._cups[k], body)
+        return self._mu[key]
+
     def __call__(self, root_context) -> None:
         if not self._started:
             self.reset(root_context)
@@ -234,7 +299,6 @@ class SealHoldApplier:
             if held is None:
                 self._anchor(pc, k, body)
                 continue
-            capacity = c.hold_friction * pressure * 1e3 * self._area[k]
-            if self._n_links * c.hold_stiffness * self._stretch(pc, k) > capacity:
+            if self._net_shear_exceeds(pc, k, body):
                 self._anchor(pc, k, body)
                 self.slips += 1
