@@ -45,7 +45,7 @@ locks do (``idle_lock.py``).
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.plant import DistanceConstraintParams
+from pydrake.multibody.plant import CoulombFriction, DistanceConstraintParams
 from pydrake.multibody.tree import BodyIndex
 
 from drake_kitting.config.scenario import SuctionConfig
@@ -66,7 +66,6 @@ LINKS_PER_HOLD = 6
 def _combined_mu_props(plant, inspector, cup, body: int) -> float:
     """The lip's static μ on the part: the smallest of Drake's combinations 2 μa μb / (μa + μb)
     over the two bodies' collision geometries."""
-    from pydrake.multibody.plant import CoulombFriction
 
     def mus(b):
         return [
@@ -118,8 +117,8 @@ class SealHoldApplier:
     def __init__(
         self, plant, hand, suction, constraints: dict, config: SuctionConfig, inspector=None
     ):
-        """``inspector``: the SceneGraph's model inspector (the lip's and the parts' friction
-        and the contact results' geometries; a replay that only re-applies states needs none)."""
+        """``inspector``: the SceneGraph's model inspector (the lip's and the parts' friction;
+        a replay that only re-applies states needs none)."""
         self._plant = plant
         self._suction = suction
         self._constraints = constraints
@@ -151,6 +150,13 @@ class SealHoldApplier:
         self.slips = 0
         self._mu = {}
         self._inspector = inspector
+        #: Body index of each cup's and part's collision geometry (the contact results name
+        #: geometries; looked up once, not per contact per step).
+        self._body_of_geometry = {
+            g: body.index()
+            for body in [*self._cups, *(plant.get_body(BodyIndex(b)) for _, b in constraints)]
+            for g in plant.GetCollisionGeometriesForBody(body)
+        }
 
     def reset_on_initialize(self) -> None:
         """Its next call (the Simulator's at initialisation) first frees every link."""
@@ -214,18 +220,6 @@ class SealHoldApplier:
             self._plant.SetConstraintActiveStatus(pc, cid, False)
         del self._p_OQ[k]
 
-    def _stretch(self, pc, k: int) -> float:
-        """The largest shear [m] of a held lip point: its part point's displacement from it
-        across the cup's axis."""
-        plant = self._plant
-        X_WC = plant.EvalBodyPoseInWorld(pc, self._cups[k])
-        X_WO = plant.EvalBodyPoseInWorld(pc, plant.get_body(BodyIndex(self.holds[k])))
-        R_LW = (X_WC @ self._X_CL[k]).rotation().inverse()
-        return max(
-            float(np.linalg.norm(R_LW.multiply(X_WO.multiply(p_O) - X_WC.multiply(p_C))[:2]))
-            for p_O, p_C in zip(self._p_OQ[k], self._p_CQ[k], strict=True)
-        )
-
     def _net_shear_exceeds(self, pc, k: int, body: int) -> bool:
         """Whether the lip's net shear on the part (the links' pull plus the contact's friction
         across the cup's axis) exceeds the seal's friction, hold_friction · μ · N (N the contact's
@@ -241,12 +235,11 @@ class SealHoldApplier:
             f[:2] -= k_link * e[:2]  # on the part, towards the lip point
         results = plant.get_contact_results_output_port().Eval(pc)
         cup_index, part_index = self._cups[k].index(), BodyIndex(body)
-        inspector = self._inspector
+        body_of = self._body_of_geometry
         for i in range(results.num_hydroelastic_contacts()):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
-            a = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_M())).index()
-            b = plant.GetBodyFromFrameId(inspector.GetFrameId(surface.id_N())).index()
+            a, b = body_of.get(surface.id_M()), body_of.get(surface.id_N())
             if {a, b} != {cup_index, part_index}:
                 continue
             f_A = info.F_Ac_W().translational()  # on body A, the body of id_M
