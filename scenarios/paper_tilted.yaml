@@ -28,6 +28,9 @@ suction:
   seal_gap: 0.0005
   capture_gap: 0.004
   area_ratio: 0.8
+  hold_stiffness: 10000.0
+  hold_damping_time: 0.01
+  hold_friction: 1.0
 pad_sensor:
   push_scale: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
   tilt_scale: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]

@@ -101,7 +101,7 @@ def test_the_errors_are_experiment_2s_or_a_monte_carlo_draw():
     assert drawn.pick_error == draw(3, 2).pick_error
     assert drawn.scenario.pad_sensor.push_scale == draw(3, 2).push_scale
     # A scenario (--scenario) reaches both kinds of trial.
-    world = load_scenario(ROOT / "scenarios" / "seal_hold.yaml")
+    world = load_scenario(ROOT / "scenarios" / "friction_only.yaml")
     assert generalize.job_spec("x/p.yaml", 3, 2, scenario=world).scenario == world
     drawn = generalize.job_spec("x/p.yaml", 3, 2, "montecarlo", scenario=world)
     assert drawn.scenario.suction == world.suction

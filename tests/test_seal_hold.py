@@ -1,5 +1,5 @@
-"""The sealed lips' hold (station/seal_hold.py): opt-in, it keeps a held part where it sealed,
-and the plant-only replay reproduces a run with it."""
+"""The sealed lips' hold (station/seal_hold.py): on by default, it keeps a held part where it
+sealed, and the plant-only replay reproduces a run with it."""
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
@@ -11,18 +11,18 @@ from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 from drake_kitting.paths import ROOT
 from drake_kitting.station.build import make_station
 
-HOLD = ROOT / "scenarios" / "seal_hold.yaml"
+FRICTION_ONLY = ROOT / "scenarios" / "friction_only.yaml"
 
 
-def test_the_hold_is_opt_in_and_its_scenario_only_adds_it():
-    """The default world has no hold links; scenarios/seal_hold.yaml is it plus the hold."""
-    default, hold = load_scenario(), load_scenario(HOLD)
-    assert default.suction.hold_stiffness == 0.0
-    assert make_station(default, camera=False).plant.num_constraints() == 0
-    assert hold.suction.hold_stiffness > 0.0
-    assert hold.replace(suction=default.suction) == default
+def test_the_hold_is_the_default_and_friction_only_only_removes_it():
+    """The default world has the hold links; scenarios/friction_only.yaml is it without them."""
+    default, friction = load_scenario(), load_scenario(FRICTION_ONLY)
+    assert default.suction.hold_stiffness > 0.0
     # Six links per cup (six cups) and part (one).
-    assert make_station(hold, camera=False).plant.num_constraints() == 36
+    assert make_station(default, camera=False).plant.num_constraints() == 36
+    assert friction.suction.hold_stiffness == 0.0
+    assert make_station(friction, camera=False).plant.num_constraints() == 0
+    assert friction.replace(suction=default.suction) == default
 
 
 def _slide_in_cup(scenario) -> float:
@@ -60,8 +60,8 @@ def _slide_in_cup(scenario) -> float:
 def test_a_held_part_stays_where_it_sealed_with_the_hold_and_drifts_without():
     """Friction alone lets the part slide in the sealed cup during the transfer (the 1 ms step's
     drift, ~1.4 µm per mm travelled: 0.6 mm here); the hold keeps it within 0.1 mm."""
-    free = _slide_in_cup(load_scenario())
-    held = _slide_in_cup(load_scenario(HOLD))
+    free = _slide_in_cup(load_scenario(FRICTION_ONLY))
+    held = _slide_in_cup(load_scenario())
     assert free > 0.4e-3  # 0.60 mm measured
     assert held < 0.1e-3  # 0.04 mm measured
 
@@ -71,7 +71,7 @@ def test_plant_only_replay_reproduces_a_run_with_the_hold():
     from drake_kitting.bench import plant as bench_plant
 
     record, trial, initial, steps = bench_plant.record_cycle(
-        "resin_part_1cm", camera=True, time_limit=1.8, scenario=load_scenario(HOLD)
+        "resin_part_1cm", camera=True, time_limit=1.8, scenario=load_scenario()
     )
     assert any(s[5] for s in steps), "the hold never began"
     r = bench_plant.replay(trial.station.scenario, initial, steps)
@@ -86,10 +86,10 @@ def test_a_scripted_rig_solves_its_poses_with_the_hold_in_the_plant():
     plant's active constraints) must not see them (it failed on every pose before)."""
     from drake_kitting.bench.scripted import hand_pose_ik
 
-    station = make_station(load_scenario(HOLD), camera=False)
+    station = make_station(load_scenario(), camera=False)
     plant = station.plant
     palm = plant.GetFrameByName("palm", plant.GetModelInstanceByName("hand"))
-    q0 = load_scenario(HOLD).arm.initial_position
+    q0 = load_scenario().arm.initial_position
     X_WP = plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), palm)
     q = hand_pose_ik(plant, palm, X_WP, q0)
     assert np.allclose(q, q0, atol=1e-3)

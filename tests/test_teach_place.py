@@ -6,20 +6,22 @@ from drake_kitting.config.part import load_part
 from drake_kitting.kitting.scoring import POSITION_TOLERANCE_MM
 from drake_kitting.kitting.teach_place import teach_place
 from drake_kitting.kitting.trial import TrialSpec, run_trial
+from drake_kitting.paths import ROOT
 
 
-def test_taught_place_residual_is_current_and_touching_up_removes_it():
-    """The part file's residual is what the teach measures now (a stale teach fails here), and
-    the touched-up place lands the part closer to its seat than the teach's cycle did."""
-    part = load_part("resin_part_1cm")
+def test_a_taught_place_residual_touches_the_place_up(tmp_path):
+    """The teach measures a real residual of the untaught 1 cm part, and a part file carrying
+    it (the optional user override) lands closer to its seat than the teach's cycle did."""
+    assert load_part("resin_part_1cm").place_residual == [0.0, 0.0]  # no shipped part is taught
     (x, y), yaw = teach_place("resin_part_1cm")
-    stored_x, stored_y = part.place_residual
-    # 0.05 mm and 0.05°: a ninth and a third of the residual (0.43 mm, 0.16°); since the file's
-    # teach, the cycle has moved it by 1.4 µm and 0.008°.
-    assert math.hypot(x - stored_x, y - stored_y) < 5e-5  # 0.05 mm
-    assert abs(yaw - part.place_residual_yaw_deg) < 0.05
     untouched_mm = 1000.0 * math.hypot(x, y)
     assert 0.1 < untouched_mm < POSITION_TOLERANCE_MM  # a real residual, not zero
-    record, _ = run_trial(TrialSpec(part="resin_part_1cm"))
+    taught = tmp_path / "resin_part_1cm.yaml"  # a part file is named after its part
+    source = (ROOT / "models" / "parts" / "resin_part_1cm.yaml").read_text()
+    taught.write_text(
+        source + f"place_residual: [{x:.6f}, {y:.6f}]\nplace_residual_yaw_deg: {yaw:.3f}\n"
+    )
+    assert load_part(str(taught)).place_residual == [round(x, 6), round(y, 6)]
+    record, _ = run_trial(TrialSpec(part=str(taught)))
     assert record.success
     assert record.place_error_mm < 0.5 * untouched_mm

@@ -71,11 +71,11 @@ class SuctionConfig:
     area_ratio: float = num(0.8, positive=True, max=1.0)
     #: Pressure sensor quantum [kPa].
     sensor_quantum_kpa: float = num(0.1, nonnegative=True)
-    #: The sealed lip's hold (``station/seal_hold.py``, ``scenarios/seal_hold.yaml``): each of
-    #: its six shear links' stiffness [N/m] (0: no hold, contact friction alone, the default),
+    #: The sealed lip's hold (``station/seal_hold.py``): each of its six shear links' stiffness
+    #: [N/m] (0: no hold, contact friction alone, ``scenarios/friction_only.yaml``),
     #: their damping as stiffness times this [s], and the lip's net shear at which it slips, as
     #: a multiple of μ N (μ the lip's and the part's friction, N the contact's normal force).
-    hold_stiffness: float = num(0.0, nonnegative=True)
+    hold_stiffness: float = num(10000.0, nonnegative=True)
     hold_damping_time: float = num(0.01, nonnegative=True)
     hold_friction: float = num(1.0, positive=True)
 

@@ -2,15 +2,16 @@
 
 A part placed by the camera on the guide's mark (not pushed into the guide's corner) lands where
 the cup put it, plus what the part does on the way: the 1 cm part hangs tilted off its small pad
-(its suction spot is 10 mm from its centre of mass), its pad rolls it further while the arm
-accelerates, and it pivots flat as it lands. Those effects repeat from cycle to cycle, so they
-leave a repeatable residual in the seat (the 1 cm part: 0.36, -0.36 mm; over 10 Monte Carlo
-draws the mean was 0.39, -0.40 mm). As a cell's place position is touched up once per part type,
-we *teach* it: run one cycle with no pose or sensor errors and no touch-up, and measure where the
-part came to rest in its seat frame. The part file keeps the result (``place_residual``,
-``place_residual_yaw_deg``), and the upper system gives the place pose shifted by the opposite
+(its suction spot is 10 mm from its centre of mass) and pivots flat as it lands. Those effects
+repeat from cycle to cycle, so they leave a repeatable residual in the seat. As a cell's place
+position is touched up once per part type, a user may *teach* it: run one cycle with no pose or
+sensor errors and no touch-up, and measure where the part came to rest in its seat frame. The
+part file keeps the result (``place_residual``, ``place_residual_yaw_deg``, optional user
+overrides), and the upper system gives the place pose shifted by the opposite
 (``trial.place_touch_up``). Our addition: the paper's guide contact absorbs such residuals; its
-1 cm part was placed within 1.0 mm.
+1 cm part was placed within 1.0 mm. No shipped part needs it: with the sealed lip's hold
+(``station/seal_hold.py``) the 1 cm part's residual is 0.37 mm and Experiment 2 places it within
+0.36 mm untaught (with friction alone it was 0.56 mm and the teach was kept).
 
 Run ``python -m drake_kitting.kitting.teach_place PART`` to print the lines for the part file.
 """

@@ -34,10 +34,11 @@ parallel with the lip's contact friction.
 * *free* when the valve shuts, the seal opens (factor < 1) or the vacuum falls below the
   threshold: the links are deactivated and contact friction alone acts, as before the hold.
 
-Opt-in (``hold_stiffness`` 0 by default; ``scenarios/seal_hold.yaml`` turns it on) until it is
-validated on every grasp method. A deviation: the paper's world has no simulator, and this is
-our model of a suction pad's lip, not the paper's. Drake gives no system a way to change the
-plant's constraints (they are parameters of its context, drake issue #20571), so
+On by default since session 15 (``hold_stiffness`` 0 turns it off:
+``scenarios/friction_only.yaml``, the world before it). A deviation: the paper's world has no
+simulator, and this is our model of a suction pad's lip, not the paper's. Drake gives no system
+a way to change the plant's constraints (they are parameters of its context, drake issue
+#20571), so
 :class:`SealHoldApplier` runs from the Simulator's monitor between steps, as the idle-joint
 locks do (``idle_lock.py``).
 """

@@ -40,8 +40,3 @@ contact:
 # each side wall, so that the part, which hangs tilted off its small pad, does not catch a
 # wall's top edge on the way down.
 seat_clearance: 0.001
-# The place teach (python -m drake_kitting.kitting.teach_place resin_part_1cm): an error-free
-# cycle left the part here in its seat (hanging tilted off the small pad, it rolls in the pad
-# during the transfer and pivots flat as it lands); the place pose is touched up by the opposite.
-place_residual: [0.000417, -0.000378]
-place_residual_yaw_deg: 0.486

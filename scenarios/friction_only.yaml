@@ -1,7 +1,7 @@
-# The default world with the sealed lips' hold on (drake_kitting/station/seal_hold.py; session 14):
-# a sealed cup holds its part by elastic shear links beside the lip's contact friction (with
-# friction alone a held part slides ~1.4 um per mm of travel at a 1 ms step, docs/design_notes.md).
-# Opt-in until validated on every grasp method: select it with --scenario scenarios/seal_hold.yaml.
+# The default world without the sealed lips' hold (drake_kitting/station/seal_hold.py): a sealed
+# cup holds its part by the lip's contact friction alone, the default up to session 14. With
+# friction alone a held part slides ~1.4 um per mm of travel at a 1 ms step (docs/design_notes.md).
+# Select it with --scenario scenarios/friction_only.yaml; only hold_stiffness differs from default.yaml.
 time_step: 0.001
 discrete_contact_approximation: sap
 # Pick area: the conveyor top frame (z = belt surface).
@@ -25,7 +25,7 @@ suction:
   seal_gap: 0.0005
   capture_gap: 0.004
   area_ratio: 0.8
-  hold_stiffness: 10000.0
+  hold_stiffness: 0.0
   hold_damping_time: 0.01
   hold_friction: 1.0
 pad_sensor:
