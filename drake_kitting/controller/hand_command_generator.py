@@ -28,6 +28,10 @@ Choices where the paper is silent (documented, tested):
   at that tick, so N ticks into a phase ∫u dt = N·dt·u for a constant u.
 * **Anti-windup**: a finger whose eq.-(4) target would leave the joint limits keeps its
   integrals unchanged that tick (conditional integration); the target is clamped to the limits.
+  The ramp aims at q_d clamped into the limits (a q_d just past a limit would otherwise hold the
+  target outside them and freeze the integrals for the whole phase: measured, the 2-finger
+  pinch's close drove its pads to their 8 mm stop, 180 N, and the lift's pull-back dropped the
+  part).
 * **q_d as a ramp**: at phase entry the q_d term starts from the command in force and moves
   towards the phase's q_d at no more than ``qdot_max`` per joint (a step in q_d would otherwise
   make eq. (1)'s q̇_cmd unbounded, and the fingers slam). The integral terms act on top of the
@@ -142,7 +146,10 @@ class HandCommandGenerator(LeafSystem):
         if x[0] != p.key:  # phase entry: integrals from zero, q_d's ramp from the command
             x = [float(p.key), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, *q_prev]
         base = x[7:13]
-        goal = base if p.q_d_current else p.q_d_list
+        # q_d aimed at within the joint limits: a q_d past a limit (the 2-finger pinch's spread
+        # -0.5236 against its limit -π/6 = -0.52359878) would hold its target outside them and
+        # freeze the integrals by the anti-windup below, so that the close crushed the part.
+        goal = base if p.q_d_current else _clamp(p.q_d_list, self._lower_list, self._upper_list)
         integrals = p.use_hand_integrals
         if not integrals and base == q_prev and base == goal:
             # On q_d, nothing to integrate (the common case): q_cmd stays as it is.

@@ -87,7 +87,8 @@ class FeatureSpec:
             default) means the image centre ``((width-1)/2, (height-1)/2)``.
         reference_yaw: major-axis angle [rad] of the feature when aligned (see module docstring).
         reference_shift_px: ``[du, dv]`` added to ``reference_px`` when the feature appears at
-            ``reference_size_px`` (the square root of its pixel area), and scaled by its size as
+            ``reference_size_px`` (the square root of its area; a dark blob's with its edge
+            pixels weighed by coverage, :func:`_coverage_area`), and scaled by its size as
             seen: a reference that stays at the same distance from the feature, measured in the
             feature's own size, whatever the camera's focal length or depth (the mark seen beside
             a held part, ``kitting/mark_view.py``). Empty: no shift.
@@ -247,6 +248,37 @@ def feature_mask(rgba: np.ndarray, spec: FeatureSpec) -> np.ndarray:
     return cv2.inRange(rgba, lo, hi)
 
 
+def _coverage_area(rgba: np.ndarray, labels: np.ndarray, label: int, box) -> float | None:
+    """A dark blob's area [px] with its edge pixels counted by how much of them it covers.
+
+    The renderer blends the edge pixels (a black bar on white renders its edges at luma 66–80
+    and 174–189), so the thresholded pixel count misses about a quarter of a pixel per edge: on
+    the 7 px wide guide mark seen from 130 mm it read the size (the square root of the area)
+    3.3 % small, and the mark's shifted view (``reference_shift_px``, 63 mm) placed the part
+    2.1 mm short. Each pixel of the blob and of the ring one pixel around it counts
+    (L_bg − L) / (L_bg − L_fg), clipped to [0, 1], with L_fg the blob's median luma and L_bg
+    that of the ring two to three pixels out. None where the two do not differ (no edge to
+    weigh)."""
+    height, width = labels.shape
+    x, y, w, h = box
+    x0, y0 = max(x - 4, 0), max(y - 4, 0)
+    x1, y1 = min(x + w + 4, width), min(y + h + 4, height)
+    code = cv2.COLOR_RGBA2GRAY if rgba.shape[2] == 4 else cv2.COLOR_RGB2GRAY
+    gray = cv2.cvtColor(np.ascontiguousarray(rgba[y0:y1, x0:x1]), code).astype(float)
+    blob = (labels[y0:y1, x0:x1] == label).view(np.uint8)
+    kernel = np.ones((3, 3), np.uint8)
+    near = cv2.dilate(blob, kernel)
+    outer = cv2.dilate(blob, kernel, iterations=3) & ~cv2.dilate(blob, kernel, iterations=2) & 1
+    if not outer.any():
+        return None
+    fg = float(np.median(gray[blob > 0]))
+    bg = float(np.median(gray[outer > 0]))
+    if bg - fg < 1.0:
+        return None
+    cover = np.clip((bg - gray[near > 0]) / (bg - fg), 0.0, 1.0)
+    return float(np.sum(cover))
+
+
 def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
     """Find the feature of ``spec`` in an H×W×4 (RGBA) or H×W×3 (RGB) uint8 image: Δcam of eq. (5).
 
@@ -308,7 +340,10 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
     else:
         u_ref, v_ref = (width - 1) / 2.0, (height - 1) / 2.0
     if len(spec.reference_shift_px) == 2:
-        scale = math.sqrt(area) / float(spec.reference_size_px)
+        size_area = area
+        if spec.kind == "dark_blob":
+            size_area = _coverage_area(rgba, labels, label, (x, y, w, h)) or area
+        scale = math.sqrt(size_area) / float(spec.reference_size_px)
         u_ref += scale * float(spec.reference_shift_px[0])
         v_ref += scale * float(spec.reference_shift_px[1])
     return Features(
