@@ -670,6 +670,9 @@ phases:
     # In the mark's frame (z up): turned over, -90° about its vertical (y_P along x_G, as at the
     # seat); 130 mm, not 80: the pinched part hangs far below the palm (docs/design_notes.md).
     offset: [0, 0, 0.13, 180, 0, -90]
+    # Levelled (the given pose's roll and pitch dropped): the mark is seen beside the held part,
+    # up to 63 mm off the optical axis, and a view tilted by the given 1.5° put it 0.3-0.5 mm off.
+    level: true
     tool_point: camera
     K_xa: [15, 15, 15, 10, 10, 10]
     v_max: 1.2
