@@ -259,6 +259,21 @@ def test_anti_windup_freezes_the_integral_of_a_finger_at_its_limit():
     assert np.all(np.abs(block.integrals(context)[1]) <= 2 * DT * 0.01 + 1e-12)
 
 
+def test_a_q_d_just_past_a_joint_limit_still_regulates_the_grip():
+    """The 2-finger pinch's close sets its spread to -0.5236, just past the spread limit -π/6:
+    the ramp aims at the limit, so the grip integrals run (they froze for the whole phase, and
+    the close drove the pads to their stop)."""
+    lower_spread = hg.SPREAD_LIMITS[0]
+    q_d = [lower_spread - 2e-6, 0.15, lower_spread - 2e-6, 0.15, 0.0, -2.0944]
+    p = params(q_d=q_d, k_ff=[0.0, -1500.0, 0.0, -1500.0, 0.0, 0.0], f_fng_ref=[0.0015] * 3)
+    block, context, sim = hand_system(p, np.zeros(3), np.array([0.004, 0.004, 0.0]))
+    n = 20
+    sim.AdvanceTo(n * DT - 1e-9)
+    i_f = block.integrals(context)[1]
+    assert np.allclose(i_f[:2], n * DT * (0.004 - 0.0015))  # pushed in past f_ref: integrating
+    assert np.all(q_cmd(block, context)[0::2][:2] >= lower_spread)
+
+
 def test_no_integral_terms_means_q_cmd_goes_to_q_d():
     q_d = [0.2, -1.5708, 0.0, -2.0, -0.1, 0.4]
     p = params(q_d=q_d, qdot_max=100.0)

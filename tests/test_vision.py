@@ -454,3 +454,40 @@ def test_disc_has_no_square_yaw():
     for radius in (6.0, 10.0, 20.0):
         f = extract_features(disc_on_patch((160.3, 120.6), radius), DARK)
         assert f.valid and not f.yaw_defined and f.dyaw == 0.0
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 20.0, 47.0, 90.0])
+def test_a_shifted_reference_scales_with_the_dark_blob_s_covered_area(angle_deg):
+    """The shift of a reference (the mark seen beside a held part) scales with the feature's
+    size as seen; a dark bar's blended edge pixels are weighed by how much of them it covers
+    (the threshold alone dropped them: the guide mark read 3.3 % small, 2.1 mm of a 63 mm
+    shift)."""
+    length, width = 28.8, 7.2  # the guide mark from 126 mm
+    # Drawn 8 times finer and averaged down: each edge pixel's grey is the share it covers.
+    k = 8
+    fine = np.full((H * k, W * k, 4), 255, np.uint8)
+    angle = math.radians(angle_deg)
+    a = np.array([math.cos(angle), math.sin(angle)]) * length / 2
+    b = np.array([-math.sin(angle), math.cos(angle)]) * width / 2
+    c = np.array([150.3, 118.6])
+    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b]) + 0.5  # pixel centres
+    pts = np.round(corners * k * (1 << SHIFT)).astype(np.int32)
+    cv2.fillPoly(fine, [pts], (0, 0, 0, 255), cv2.LINE_8, SHIFT)
+    img = cv2.resize(fine, (W, H), interpolation=cv2.INTER_AREA)
+    # Its size as drawn (the fine raster's own edges make it 1-3 % larger than length · width).
+    true_size = math.sqrt(float(np.sum(255.0 - img[..., 0])) / 255.0)
+    spec = FeatureSpec(
+        kind="dark_blob",
+        tolerance=60.0,
+        min_area_px=20.0,
+        max_area_px=5000.0,
+        reference_shift_px=[-76.0, 0.0],
+        reference_size_px=true_size,
+    )
+    f = extract_features(img, spec)
+    assert f.valid
+    # The threshold's pixel count is short of the bar's area, the coverage is not.
+    assert math.sqrt(f.area_px) / true_size < 0.98  # 0.90-0.97 measured
+    # du = u − (u_centre + scale · shift): the scale the shift was applied with.
+    scale = (f.centroid_px[0] - f.du - (W - 1) / 2.0) / -76.0
+    assert scale == pytest.approx(1.0, abs=0.003)  # the shift as the bar's true size gives it
