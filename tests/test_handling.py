@@ -184,3 +184,24 @@ def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_pat
         part = load_part(name)
         assert not part.task and part_task_path(part).stem == task
     assert pinched_face_bottom(load_part("resin_case_10cm")) is None  # not a pinch
+
+
+def test_the_torsion_term_holds_a_two_pad_part_against_its_turn_about_the_pads():
+    """Held by two facing pads, a part off its centre of mass needs the squeeze whose pads'
+    torsional friction 2 μ N ⅔ r_p holds its moment with the safety factor; centred, only the
+    weight's term counts."""
+    pinch_2 = load_task(paths.task_file("pinch_2"))
+    n0 = library_squeeze(pinch_2)
+    mass, mu, d_h, d_v, r_p = 0.095, 0.29, 0.006, 0.008, 0.006
+    s = squeeze_scale(pinch_2, mass, mu, torsion=(d_h, d_v, r_p))
+    held = 2.0 * pad_part_friction(mu) * s * n0 * (2.0 / 3.0) * r_p
+    moment = mass * (GRAVITY * d_h + DESIGN_ACCELERATION * d_v)
+    assert held == pytest.approx(SAFETY_FACTOR * moment)
+    assert s > squeeze_scale(pinch_2, mass, mu)  # the turn, not the weight, sets it
+    assert squeeze_scale(pinch_2, mass, mu, torsion=(0.0, 0.0, r_p)) == squeeze_scale(
+        pinch_2, mass, mu
+    )
+    assert squeeze_scale(pinch_2, mass, mu, torsion=(-d_h, -d_v, r_p)) == pytest.approx(s)
+    # The shipped peg is held at its centre's line: the rule leaves it at the library's squeeze.
+    peg = load_part("plastic_peg")
+    assert grip_scale(load_task(part_task_path(peg)), peg) == 1.0

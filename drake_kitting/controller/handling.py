@@ -17,9 +17,20 @@ needs the multiple
 
     s = clip(SF · m (g + a) / (2 μ N₀), 1, S_MAX)
 
-of it (``Task.with_grip_scale``). μ is Drake's combination of the two materials' dynamic
-friction, 2 μ_part μ_pad / (μ_part + μ_pad) (SAP uses the dynamic coefficient). The paper sets
-grip forces by hand per phase; this rule is our addition, so that a new part needs only its mass
+of it (``Task.with_grip_scale``). Held by two facing pads (the 2-finger pinch), the part can
+also turn about the line between them, which only the pads' torsional friction resists: with its
+centre of mass d_h along the faces and d_v below that line, it holds while
+
+    2 μ N r_t ≥ SF · m (g |d_h| + a |d_v|)
+
+with r_t = ⅔ r_p the torsion radius of a pad's patch (r_p the pad's radius, or the distance from
+the grasp point to the face's nearer edge where that is less); s is then the larger of the two
+multiples. Measured on seed 7000's 95 g part held 6 mm off and 8 mm over its centre of mass
+(μ 0.29): at s = 1.05 it turned 10° about the pads in the transfer and landed 6.1 mm off; at
+the rule's s = 1.79 it turned 0.1° (1.41 mm off: the step's drift in the grip, docs/
+design_notes.md). μ is Drake's combination of the two materials' dynamic friction,
+2 μ_part μ_pad / (μ_part + μ_pad) (SAP uses the dynamic coefficient). The paper sets grip
+forces by hand per phase; this rule is our addition, so that a new part needs only its mass
 and friction. A part file's ``grip_scale`` overrides it (a user's choice, not needed by any
 shipped or generated part).
 
@@ -73,15 +84,28 @@ def library_squeeze(task) -> float:
     return hg.PUSH_STIFFNESS * max((max(p.f_fng_ref) for _, p in task.phases), default=0.0)
 
 
-def squeeze_scale(task, mass: float, mu_part: float, rules: HandlingRules = RULES) -> float:
+def squeeze_scale(
+    task,
+    mass: float,
+    mu_part: float,
+    rules: HandlingRules = RULES,
+    torsion: tuple[float, float, float] | None = None,
+) -> float:
     """s, the multiple of the task's squeeze a part of ``mass`` [kg] and dynamic friction
     ``mu_part`` needs (the module's rule, with ``rules``' constants); 1 for a task that holds
-    no grip."""
+    no grip. ``torsion`` = (d_h, d_v, r_p) [m] for a part held by two facing pads: its centre of
+    mass along the faces and below the pads' line, and the pads' patch radius."""
     n0 = library_squeeze(task)
     if n0 <= 0.0:
         return 1.0
+    mu = pad_part_friction(mu_part)
     need = rules.safety_factor * mass * (GRAVITY + rules.design_acceleration)
-    s = need / (2.0 * pad_part_friction(mu_part) * n0)
+    s = need / (2.0 * mu * n0)
+    if torsion is not None:
+        d_h, d_v, r_p = torsion
+        moment = mass * (GRAVITY * abs(d_h) + rules.design_acceleration * abs(d_v))
+        if r_p > 0.0:
+            s = max(s, rules.safety_factor * moment / (2.0 * mu * n0 * (2.0 / 3.0) * r_p))
     return min(max(s, 1.0), rules.max_scale)
 
 

@@ -33,6 +33,7 @@ from drake_kitting.config.params import HandlingRules, ParamsOverlay
 from drake_kitting.config.part import (
     SUCTION_METHODS,
     PartSpec,
+    bounding_box,
     grasp_pose_in_part,
     load_part,
     pinched_face_bottom,
@@ -65,6 +66,7 @@ from drake_kitting.kitting.scoring import (
 )
 from drake_kitting.kitting.teach import feature_spec, optical_centre, teach_feature
 from drake_kitting.paths import task_file
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import make_station
 from drake_kitting.station.camera import camera_info
 from drake_kitting.station.faults import FaultInjector, apply_scene_faults
@@ -273,7 +275,23 @@ def grip_scale(task, part: PartSpec, rules: HandlingRules = RULES) -> float:
     gives one (a user's override), else the squeeze rule from its mass and friction."""
     if part.grip_scale is not None:
         return part.grip_scale
-    return squeeze_scale(task, part.mass, part.contact.mu_dynamic, rules)
+    torsion = pad_torsion(part) if part.grasp_method == "pinch_2" else None
+    return squeeze_scale(task, part.mass, part.contact.mu_dynamic, rules, torsion)
+
+
+def pad_torsion(part: PartSpec) -> tuple[float, float, float]:
+    """(d_h, d_v, r_p) [m] of a part held by two facing pads (the squeeze rule's torsion term,
+    ``controller/handling.py``): its centre of mass along the pinched faces and below the
+    grasp point, and the pads' patch radius, the pad's own or less where the grasp point lies
+    nearer a face's top or bottom edge."""
+    r = np.asarray(part.com, dtype=float) - np.asarray(part.grasp_point, dtype=float)
+    yaw = math.radians(part.grasp_yaw_deg)
+    d_h = float(-math.sin(yaw) * r[0] + math.cos(yaw) * r[1])  # along y_G, the faces' length
+    top = float(bounding_box(part)[1][2])
+    bottom = pinched_face_bottom(part)
+    z = float(part.grasp_point[2])
+    r_p = min(hg.CUP_RADIUS[0], top - z, z - (bottom if bottom is not None else 0.0))
+    return d_h, float(-r[2]), max(r_p, 0.0)
 
 
 def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float:
