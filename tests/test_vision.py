@@ -491,3 +491,25 @@ def test_a_shifted_reference_scales_with_the_dark_blob_s_covered_area(angle_deg)
     # du = u − (u_centre + scale · shift): the scale the shift was applied with.
     scale = (f.centroid_px[0] - f.du - (W - 1) / 2.0) / -76.0
     assert scale == pytest.approx(1.0, abs=0.003)  # the shift as the bar's true size gives it
+
+
+def test_a_yaw_window_picks_the_bar_not_a_larger_blob_of_another_shape():
+    """The guide mark (a bar) beside a larger dark blob (a hollow part's shadowed inside): the
+    largest blob is the other; within ``max_yaw_error`` of the bar's angle, the bar."""
+    img = np.full((H, W, 4), 255, np.uint8)
+    cv2.rectangle(img, (200, 60), (216, 76), (0, 0, 0, 255), -1)  # 17 x 17 px, no major axis
+    angle = math.radians(20.0)
+    a = np.array([math.cos(angle), math.sin(angle)]) * 14.0
+    b = np.array([-math.sin(angle), math.cos(angle)]) * 3.5
+    c = np.array([120.0, 150.0])
+    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b])
+    cv2.fillPoly(img, [np.round(corners).astype(np.int32)], (0, 0, 0, 255))
+    spec = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
+    assert extract_features(img, spec).centroid_px[0] > 190.0  # the larger square
+    bar = FeatureSpec(**{**spec.__dict__, "reference_yaw": angle, "max_yaw_error": 0.2})
+    f = extract_features(img, bar)
+    assert f.valid and abs(f.centroid_px[0] - 120.0) < 1.0 and abs(f.centroid_px[1] - 150.0) < 1.0
+    assert abs(f.dyaw) < 0.05
+    # Turned out of the window, the bar is not the feature either.
+    off = FeatureSpec(**{**spec.__dict__, "reference_yaw": angle + 0.5, "max_yaw_error": 0.2})
+    assert not extract_features(img, off).valid

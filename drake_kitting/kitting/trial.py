@@ -230,6 +230,9 @@ def _mark_view_yaw(task, part: PartSpec) -> float:
 #: The guide mark is the image's darkest thing (a black bar on a white patch; the pads and
 #: fingers are grey): a pixel is the mark's at or below this luma (0..255).
 MARK_LUMA_TOLERANCE = 60.0
+#: The mark is the dark blob whose major axis lies within this of the bar's expected angle
+#: [rad] (0.2: 11°; the given place yaw error of Experiment 2 is 1.5°).
+MARK_YAW_WINDOW = 0.2
 #: The mark's pixel area is looked for within these factors of its area as seen from the task's
 #: mark view (a dark pad or finger in the image is larger, a speck smaller).
 MARK_AREA_FACTORS = (0.5, 2.0)
@@ -470,6 +473,9 @@ def _add_camera_features(builder, inputs, task, station, controller, injector, b
         if shift.depth
         else 0.0,
         reference_yaw=wrap_half_pi(_mark_view_yaw(task, part) - bar_yaw),
+        # The bar, not another dark blob of its size (a hollow part's shadowed inside): seen
+        # within the given pose's yaw error and the view's, far inside this.
+        max_yaw_error=MARK_YAW_WINDOW,
     )
     part_feature.reference_px = centre
     # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).

@@ -94,6 +94,11 @@ class FeatureSpec:
             a held part, ``kitting/mark_view.py``). Empty: no shift.
         reference_size_px: the feature's size [px] (square root of its area) at which
             ``reference_shift_px`` holds; > 0 where a shift is given.
+        max_yaw_error: > 0: only a blob with a major axis within this of ``reference_yaw``
+            [rad] is the feature (the largest such); 0 (the default): the largest blob. The
+            guide mark, a bar, is told so from other dark blobs of its size in view: a hollow
+            part's shadowed inside alternated with it frame by frame and the alignment timed
+            out (docs/design_notes.md, session 15).
     """
 
     kind: str = "dark_blob"
@@ -105,6 +110,7 @@ class FeatureSpec:
     reference_yaw: float = 0.0
     reference_shift_px: list[float] = field(default_factory=list)
     reference_size_px: float = 0.0
+    max_yaw_error: float = 0.0
 
 
 def _finite(x) -> bool:
@@ -146,6 +152,8 @@ def validate_feature_spec(spec: FeatureSpec, file, field: str) -> None:
         bad("reference_px", f"entries must be finite; got {ref}")
     if not _finite(spec.reference_yaw):
         bad("reference_yaw", f"must be finite; got {spec.reference_yaw}")
+    if not (_finite(spec.max_yaw_error) and float(spec.max_yaw_error) >= 0.0):
+        bad("max_yaw_error", f"must be finite and >= 0; got {spec.max_yaw_error}")
     shift = list(spec.reference_shift_px)
     if len(shift) not in (0, 2) or not all(_finite(c) for c in shift):
         bad("reference_shift_px", f"must be 2 finite entries [du, dv] (or none); got {shift}")
@@ -313,18 +321,30 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
     )
     if not candidates.any():
         return Features.none()
-    index = np.flatnonzero(candidates)[np.argmax(areas[candidates])]
-    label = index + 1
-    x, y, w, h = int(xs[index]), int(ys[index]), int(ws[index]), int(hs[index])
-    # Pixel moments of the chosen component only, over its bounding box.
-    roi = (labels[y : y + h, x : x + w] == label).view(np.uint8)
-    m = cv2.moments(roi, binaryImage=True)
-    area = m["m00"]
+    # The largest candidate, or with max_yaw_error the largest whose major axis is in range.
+    order = np.flatnonzero(candidates)
+    order = order[np.argsort(-areas[order], kind="stable")]
+    limit = float(spec.max_yaw_error)
+    for index in order:
+        label = index + 1
+        x, y, w, h = int(xs[index]), int(ys[index]), int(ws[index]), int(hs[index])
+        # Pixel moments of the component only, over its bounding box.
+        roi = (labels[y : y + h, x : x + w] == label).view(np.uint8)
+        m = cv2.moments(roi, binaryImage=True)
+        area = m["m00"]
+        mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
+        spread = mu20 + mu02
+        anisotropy = math.hypot(mu20 - mu02, 2.0 * mu11) / spread if spread > 0.0 else 0.0
+        if limit <= 0.0:
+            break
+        if anisotropy >= MIN_YAW_ANISOTROPY:
+            axis = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
+            if abs(wrap_period(axis - float(spec.reference_yaw), math.pi)) <= limit:
+                break
+    else:
+        return Features.none()
     u = x + m["m10"] / area
     v = y + m["m01"] / area
-    mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
-    spread = mu20 + mu02
-    anisotropy = math.hypot(mu20 - mu02, 2.0 * mu11) / spread if spread > 0.0 else 0.0
     period = math.pi
     if anisotropy >= MIN_YAW_ANISOTROPY:
         yaw = 0.5 * math.atan2(2.0 * mu11, mu20 - mu02)
