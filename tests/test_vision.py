@@ -69,14 +69,19 @@ def disc_on_patch(center, radius, background=40, size=(W, H)) -> np.ndarray:
     return img
 
 
+def rect_corners(center, length, width, angle) -> np.ndarray:
+    """The 4 corners [px] of a rectangle, long side at ``angle`` from +u towards +v."""
+    a = np.array([math.cos(angle), math.sin(angle)]) * length / 2
+    b = np.array([-math.sin(angle), math.cos(angle)]) * width / 2
+    c = np.asarray(center, float)
+    return np.array([c + a + b, c - a + b, c - a - b, c + a - b])
+
+
 def rotated_rect(center, length, width, angle, color=(200, 40, 30), background=128):
     """A filled rectangle, long side at ``angle`` from +u towards +v, on a grey background."""
     img = np.full((H, W, 4), 255, np.uint8)
     img[..., :3] = background
-    a = np.array([math.cos(angle), math.sin(angle)]) * length / 2
-    b = np.array([-math.sin(angle), math.cos(angle)]) * width / 2
-    c = np.asarray(center, float)
-    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b])
+    corners = rect_corners(center, length, width, angle)
     pts = np.round(corners * (1 << SHIFT)).astype(np.int32)
     cv2.fillPoly(img, [pts], (*color, 255), cv2.LINE_AA, SHIFT)
     return img
@@ -467,10 +472,7 @@ def test_a_shifted_reference_scales_with_the_dark_blob_s_covered_area(angle_deg)
     k = 8
     fine = np.full((H * k, W * k, 4), 255, np.uint8)
     angle = math.radians(angle_deg)
-    a = np.array([math.cos(angle), math.sin(angle)]) * length / 2
-    b = np.array([-math.sin(angle), math.cos(angle)]) * width / 2
-    c = np.array([150.3, 118.6])
-    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b]) + 0.5  # pixel centres
+    corners = rect_corners([150.3, 118.6], length, width, angle) + 0.5  # pixel centres
     pts = np.round(corners * k * (1 << SHIFT)).astype(np.int32)
     cv2.fillPoly(fine, [pts], (0, 0, 0, 255), cv2.LINE_8, SHIFT)
     img = cv2.resize(fine, (W, H), interpolation=cv2.INTER_AREA)
@@ -499,10 +501,7 @@ def test_a_yaw_window_picks_the_bar_not_a_larger_blob_of_another_shape():
     img = np.full((H, W, 4), 255, np.uint8)
     cv2.rectangle(img, (200, 60), (216, 76), (0, 0, 0, 255), -1)  # 17 x 17 px, no major axis
     angle = math.radians(20.0)
-    a = np.array([math.cos(angle), math.sin(angle)]) * 14.0
-    b = np.array([-math.sin(angle), math.cos(angle)]) * 3.5
-    c = np.array([120.0, 150.0])
-    corners = np.array([c + a + b, c - a + b, c - a - b, c + a - b])
+    corners = rect_corners([120.0, 150.0], 28.0, 7.0, angle)
     cv2.fillPoly(img, [np.round(corners).astype(np.int32)], (0, 0, 0, 255))
     spec = FeatureSpec(kind="dark_blob", tolerance=60.0, min_area_px=20.0, max_area_px=5000.0)
     assert extract_features(img, spec).centroid_px[0] > 190.0  # the larger square

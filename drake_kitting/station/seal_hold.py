@@ -46,7 +46,11 @@ locks do (``idle_lock.py``).
 from __future__ import annotations
 
 import numpy as np
-from pydrake.multibody.plant import CoulombFriction, DistanceConstraintParams
+from pydrake.multibody.plant import (
+    CalcContactFrictionFromSurfaceProperties,
+    CoulombFriction,
+    DistanceConstraintParams,
+)
 from pydrake.multibody.tree import BodyIndex
 
 from drake_kitting.config.scenario import SuctionConfig
@@ -65,19 +69,23 @@ LINKS_PER_HOLD = 6
 
 
 def _combined_mu_props(plant, inspector, cup, body: int) -> float:
-    """The lip's static μ on the part: the smallest of Drake's combinations 2 μa μb / (μa + μb)
-    over the two bodies' collision geometries."""
+    """The lip's static μ on the part: the smallest of Drake's combinations of the two bodies'
+    collision geometries' friction (``CalcContactFrictionFromSurfaceProperties``)."""
 
-    def mus(b):
+    def frictions(b):
         return [
-            inspector.GetProximityProperties(g)
-            .GetPropertyOrDefault("material", "coulomb_friction", CoulombFriction(1.0, 1.0))
-            .static_friction()
+            inspector.GetProximityProperties(g).GetPropertyOrDefault(
+                "material", "coulomb_friction", CoulombFriction(1.0, 1.0)
+            )
             for g in plant.GetCollisionGeometriesForBody(b)
         ]
 
-    pairs = [(x, y) for x in mus(cup) for y in mus(plant.get_body(BodyIndex(body)))]
-    return min((2 * x * y / (x + y) if x + y > 0 else 0.0) for x, y in pairs)
+    part = plant.get_body(BodyIndex(body))
+    return min(
+        CalcContactFrictionFromSurfaceProperties(x, y).static_friction()
+        for x in frictions(cup)
+        for y in frictions(part)
+    )
 
 
 def _lip_points(radius: float) -> list[np.ndarray]:
