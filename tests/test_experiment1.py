@@ -21,6 +21,7 @@ from drake_kitting.kitting.trial import TrialSpec, run_trial
 
 
 @pytest.mark.parametrize("part", EXPERIMENT_1_PARTS)
+@pytest.mark.slow
 def test_experiment_1_part_kits_with_the_unchanged_pinch_3_task(part):
     spec = load_part(part)
     assert spec.grasp_method == "pinch_3"

@@ -283,12 +283,14 @@ def test_vacuum_loss_before_the_pick_is_no_seal_in_the_suck_phase():
     assert record.failure_time_s <= _phase_start(record, "suck_large_cup") + 0.6 + 2 * DT
 
 
+@pytest.mark.slow
 def test_camera_blackout_in_a_vision_phase_is_no_camera_feature_there():
     record = _run("resin_part_1cm", "camera_blackout:on_phase=align_to_part")
     _failed(record, "no camera feature in phase align_to_part", "align_to_part")
     assert 0.0 < _latency(record) <= 2.0 + 2 * DT  # the vision phase's timeout
 
 
+@pytest.mark.slow
 def test_no_feature_before_a_vision_phase_fails_that_phase():
     record = _run("resin_part_1cm", "no_feature:at=0.3")
     phase = "align_to_part"
@@ -309,6 +311,7 @@ def test_part_missing_from_the_scenario_is_seen_by_the_pick_camera(tmp_path):
     assert record.failure_time_s <= _phase_start(record, "align_to_part") + 2.0 + 2 * DT
 
 
+@pytest.mark.slow
 def test_blocked_guide_is_a_blocked_seat_in_the_descent_onto_it():
     record = _run("resin_case_10cm", "blocked_guide")
     _failed(record, "seat blocked", "descend_to_guide_bottom_large_cup")
@@ -327,6 +330,7 @@ def test_stuck_finger_from_the_cli_is_named_in_the_first_phase_and_exits_1(tmp_p
     assert rec["failure_time_s"] <= 3.0  # the approach's timeout
 
 
+@pytest.mark.slow
 def test_stuck_finger_while_pinching_is_found_when_it_must_open():
     """Held open from the close's entry: the grip by sides (``grip_sides``) leaves the balance
     between the sides to the part, so fingers 2 and 3 push the board onto the stuck finger 1
@@ -337,6 +341,7 @@ def test_stuck_finger_while_pinching_is_found_when_it_must_open():
     assert 0.0 < _latency(record) <= 4.0  # the rest of the cycle, at most
 
 
+@pytest.mark.slow
 def test_a_stowed_finger_stuck_during_a_suction_task_is_harmless():
     """Finger 2 is stowed by then and the task does not use it: the kitting succeeds — and the
     success is the true one (scored on the ground truth)."""

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_runs import experiment_2_group, experiment_2_trial
 
 from drake_kitting.config.faults import parse_fault_option
 from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
@@ -57,15 +58,22 @@ def host_fingerprint() -> str:
     return f"{platform.machine()} {model} | numpy {np.__version__} drake {drake} | {features}"
 
 
+#: The Experiment-2 trials, one part per grasp method (``tests/test_kitting.py`` checks the same
+#: trials' outcomes, ``shared_runs``).
+EXPERIMENT_2 = {
+    "large_suction": "resin_case_10cm",
+    "small_suction": "resin_part_1cm",
+    "pinch_2": "plastic_peg",
+    "pinch_3": "pcb",
+}
+
+
 def _specs() -> dict:
     def exp2(part):
         return TrialSpec(part=part, pick_error=list(PICK_ERROR_2), place_error=list(PLACE_ERROR_2))
 
     return {
-        "large_suction": exp2("resin_case_10cm"),
-        "small_suction": exp2("resin_part_1cm"),
-        "pinch_2": exp2("plastic_peg"),
-        "pinch_3": exp2("pcb"),
+        **{key: exp2(part) for key, part in EXPERIMENT_2.items()},
         "faulted": TrialSpec(
             part="resin_case_10cm",
             faults=[parse_fault_option("vacuum_loss:on_phase=lift_large_cup")],
@@ -106,12 +114,22 @@ def test_differences_detects_changes():
     assert differences(a, {**a, "success": False}, exact=False)
 
 
+def _params():
+    def marks(key):
+        return experiment_2_group(EXPERIMENT_2[key]) if key in EXPERIMENT_2 else ()
+
+    return [pytest.param(key, marks=marks(key)) for key in _specs()]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("key", list(_specs()))
+@pytest.mark.parametrize("key", _params())
 def test_record_unchanged(key):
     data = json.loads(GOLDEN.read_text())
     exact = data["host"] == host_fingerprint()
-    record, _ = run_trial(_specs()[key])
+    if key in EXPERIMENT_2:
+        record, _ = experiment_2_trial(EXPERIMENT_2[key])
+    else:
+        record, _ = run_trial(_specs()[key])
     got = json.loads(json.dumps(record.as_json()))  # as the file holds it (tuples → lists)
     diffs = differences(data["records"][key], got, exact)
     where = "exact, same host" if exact else "other host"

@@ -9,9 +9,9 @@ import sys
 
 import pytest
 import yaml
+from shared_runs import experiment_2_group, experiment_2_trial
 
 from drake_kitting.cli import main
-from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
 from drake_kitting.kitting.trial import TrialSpec, run_trial, task_path
 from drake_kitting.paths import PARTS_DIR
 
@@ -25,17 +25,19 @@ def _check(record):
     assert all(p["t_end"] is not None and p["t_end"] >= p["t_start"] for p in record.phases)
 
 
+@pytest.mark.slow
+@experiment_2_group("resin_case_10cm")
 def test_resin_case_experiment_2_conditions():
-    spec = TrialSpec(part="resin_case_10cm", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
-    record, _ = run_trial(spec)
+    record, _ = experiment_2_trial("resin_case_10cm")
     print(record)
     _check(record)
 
 
+@pytest.mark.slow
+@experiment_2_group("pcb")
 def test_pcb_three_finger_pinch_experiment_2_conditions():
     """Picked by the camera (the pick error corrected), placed by guide contact."""
-    spec = TrialSpec(part="pcb", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
-    record, _ = run_trial(spec)
+    record, _ = experiment_2_trial("pcb")
     print(record)
     _check(record)
     assert [p["name"] for p in record.phases][:3] == [
@@ -50,24 +52,24 @@ def test_pcb_three_finger_pinch_experiment_2_conditions():
     )
 
 
+@pytest.mark.slow
+@experiment_2_group("resin_part_1cm")
 def test_small_part_experiment_2_conditions():
     """Picked by the camera, placed by the camera on the guide mark: both given errors."""
-    spec = TrialSpec(part="resin_part_1cm", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
-    record, _ = run_trial(spec)
+    record, _ = experiment_2_trial("resin_part_1cm")
     print(record)
     _check(record)
     assert record.place_angle_error_deg <= 1.0
 
 
+@pytest.mark.slow
+@experiment_2_group("plastic_peg")
 def test_two_finger_pinch_part_kits_with_the_pinch_2_task():
     """The fourth grasp method (the paper had no such part): fingers 1 and 2 face to face,
     picked by the camera and placed by the camera on the guide's mark, at the Experiment-2
     errors (the held peg would hide the mark: the camera looks at it past the peg,
     ``kitting/mark_view.py``)."""
-    from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
-
-    spec = TrialSpec(part="plastic_peg", pick_error=PICK_ERROR_2, place_error=PLACE_ERROR_2)
-    record, trial = run_trial(spec)
+    record, trial = experiment_2_trial("plastic_peg")
     print(record)
     assert trial.controller.task.file == str(task_path("pinch_2"))
     _check(record)
@@ -75,6 +77,7 @@ def test_two_finger_pinch_part_kits_with_the_pinch_2_task():
     assert "align_to_guide_mark_pinch_2" in [p["name"] for p in record.phases]
 
 
+@pytest.mark.slow
 def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
     """Adding a part is data: a new part file, the large-suction task file as it is."""
     data = yaml.safe_load((PARTS_DIR / "resin_case_10cm.yaml").read_text())
@@ -101,10 +104,15 @@ def test_new_part_is_one_file_and_kits_with_the_unchanged_task(tmp_path):
     _check(record)
 
 
-def test_cli_run_writes_json_and_exits_zero(tmp_path, capsys):
-    out = tmp_path / "trial.json"
-    code = main(["run", "--part", "resin_case_10cm", "--json", str(out)])
+@pytest.mark.slow
+def test_cli_run_writes_json_a_meshcat_replay_and_a_plot_and_exits_zero(tmp_path, capsys):
+    out, html, png = tmp_path / "trial.json", tmp_path / "replay.html", tmp_path / "cycle.png"
+    argv = ["run", "--part", "resin_case_10cm", "--json", str(out)]
+    code = main([*argv, "--html", str(html), "--plot", str(png)])
     assert code == 0, capsys.readouterr().out
+    text = html.read_text()
+    assert "<html" in text.lower() and "animation" in text and len(text) > 100_000
+    assert png.stat().st_size > 50_000
     (rec,) = json.loads(out.read_text())
     keys = {
         "part",
@@ -195,6 +203,7 @@ def test_bench_host_python_speed_is_timeits_best_of_five_per_loop(monkeypatch):
     assert made == ["sum(range(1000))"]
 
 
+@pytest.mark.slow
 def test_plant_only_replay_reproduces_the_run_on_its_own_plant(monkeypatch):
     """The physics floor (bench/plant.py): the plant replayed alone on the recorded inputs ends
     where the run's plant ended, bit for bit (here through the cup's touch-down, seal and
@@ -225,6 +234,7 @@ def test_plant_only_replay_reproduces_the_run_on_its_own_plant(monkeypatch):
     assert set(r["variants"]) == {"2 ms"}
 
 
+@pytest.mark.slow
 def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_otherwise():
     """No renderer: the camera-free large-suction task kits the case; the shipped task, which
     picks by the camera, fails in its vision phase, by name."""
@@ -237,14 +247,6 @@ def test_trial_without_camera_kits_with_the_blind_task_and_names_the_camera_othe
     record, _ = run_trial(TrialSpec(part="resin_case_10cm", camera=False, time_limit=3.0))
     assert not record.success and record.failure_phase == "align_to_part"
     assert record.failure_reason.startswith("no camera feature in phase align_to_part")
-
-
-def test_cli_run_writes_a_meshcat_replay_and_a_plot(tmp_path):
-    html, png = tmp_path / "replay.html", tmp_path / "cycle.png"
-    assert main(["run", "--html", str(html), "--plot", str(png)]) == 0
-    text = html.read_text()
-    assert "<html" in text.lower() and "animation" in text and len(text) > 100_000
-    assert png.stat().st_size > 50_000
 
 
 def test_the_mark_is_looked_for_at_its_size_and_turn_in_the_tasks_mark_view():

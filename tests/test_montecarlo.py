@@ -16,6 +16,8 @@ import sys
 
 import numpy as np
 import pytest
+import shared_runs
+from shared_runs import GROUP_MC_CASE, montecarlo_case_run
 
 from drake_kitting import paths
 from drake_kitting.cli import main
@@ -69,43 +71,37 @@ def test_camera_scale_error_changes_the_true_cameras_focal_length_only():
         assert drawn[name].K_cam[0][0] == d_view / nominal.focal_x()
 
 
-def test_same_seeds_give_identical_records_serially_and_in_a_process_pool():
-    serial = run_montecarlo(["resin_case_10cm"], trials=2, seed=11, workers=1)
-    pooled = run_montecarlo(["resin_case_10cm"], trials=2, seed=11, workers=2)
-    assert [r.as_json() for r in serial] == [r.as_json() for r in pooled]
-    assert serial[0].as_json() != serial[1].as_json()
-
-
-def test_the_same_seed_gives_bit_identical_records_in_two_runs(tmp_path):
-    """One Monte Carlo trial (random pose errors and sensor scales) run twice, in two fresh
-    processes with different hash seeds; the JSON records must be equal byte for byte.
+@pytest.mark.slow
+@GROUP_MC_CASE
+def test_the_same_seed_gives_bit_identical_records_in_another_process(tmp_path):
+    """Trial 0 of the seed-11 Monte Carlo (random pose errors and sensor scales) run again in
+    a fresh process with another hash seed; its record must equal this process's, every float
+    bit for bit (JSON keeps a float's every bit). Serial against a process pool: the resume in
+    :func:`test_a_killed_run_keeps_its_finished_trials_and_resume_runs_only_the_rest`.
 
     ``TrialRecord.wall_time_s`` is the record's only wall-clock field and ``as_json`` (so the
     JSON file) already leaves it out: nothing else is excluded.
     """
-    outs = [tmp_path / f"run{k}.json" for k in range(2)]
-    argv = ["montecarlo", "--part", "resin_case_10cm", "--trials", "1", "--seed", "5"]
-    procs = [
-        subprocess.Popen(
-            [sys.executable, "-m", "drake_kitting", *argv, "--no-progress", "--json", str(out)],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            env={**os.environ, "PYTHONHASHSEED": str(k)},
-        )
-        for k, out in enumerate(outs)
-    ]
-    for proc in procs:
-        _, err = proc.communicate(timeout=600)
-        assert proc.returncode in (0, 1), err
-    first, second = (out.read_text() for out in outs)
-    assert first == second
-    assert "wall_time_s" not in first
+    out = tmp_path / "again.json"
+    argv = ["montecarlo", "--part", "resin_case_10cm", "--trials", "1", "--seed", "11"]
+    hash_seed = "2" if os.environ.get("PYTHONHASHSEED") == "1" else "1"
+    proc = subprocess.run(
+        [sys.executable, "-m", "drake_kitting", *argv, "--no-progress", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONHASHSEED": hash_seed},
+        timeout=600,
+    )
+    assert proc.returncode in (0, 1), proc.stderr
+    here = json.loads(montecarlo_case_run().read_text())
+    assert json.loads(out.read_text()) == here[:1]
+    assert here[0] != here[1]
+    assert "wall_time_s" not in out.read_text()
 
 
 # --- streaming and resuming (issue 13) -----------------------------------------------------------
 
-MC = ["montecarlo", "--part", "resin_case_10cm", "--trials", "3", "--seed", "11", "--no-progress"]
+MC = [*shared_runs.MC_CASE, "--no-progress"]
 HEADER = {
     "command": "montecarlo",
     "parts": ["resin_case_10cm"],
@@ -122,13 +118,14 @@ def test_the_stream_file_sits_beside_the_json_file(tmp_path):
 
 
 @pytest.mark.slow
+@GROUP_MC_CASE
 def test_a_killed_run_keeps_its_finished_trials_and_resume_runs_only_the_rest(tmp_path, capsys):
-    """3 trials uninterrupted (streamed); the same run killed after its first trial (a
-    KeyboardInterrupt from ``on_record``) and its last line cut short; ``--resume`` in a pool of
-    2 runs the 2 missing trials and gives the same final JSON, byte for byte (no wall time)."""
-    full = tmp_path / "full.json"
-    assert main([*MC, "--json", str(full)]) in (0, 1)
-    lines = (tmp_path / "full.jsonl").read_text().splitlines()
+    """3 trials uninterrupted (streamed, run serially); the same run killed after its first
+    trial (a KeyboardInterrupt from ``on_record``) and its last line cut short; ``--resume`` in
+    a pool of 2 runs the 2 missing trials and gives the same final JSON, byte for byte (no wall
+    time): a process pool gives the serial run's records."""
+    full = montecarlo_case_run()
+    lines = stream_path(full).read_text().splitlines()
     assert json.loads(lines[0]) == {"run": HEADER}
     streamed = {
         json.dumps(json.loads(line)["job"]): json.loads(line)["record"] for line in lines[1:]

@@ -5,9 +5,12 @@ from __future__ import annotations
 import json
 import os
 
+import pytest
+
 from drake_kitting.paths import ROOT
 
 
+@pytest.mark.slow
 def test_kitting_notebook_runs(tmp_path):
     nb = json.loads((ROOT / "notebooks" / "kitting.ipynb").read_text())
     cells = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]

@@ -2,6 +2,7 @@
 sealed, and the plant-only replay reproduces a run with it."""
 
 import numpy as np
+import pytest
 from pydrake.systems.framework import EventStatus
 
 from drake_kitting.config.part import grasp_pose_in_part
@@ -57,6 +58,7 @@ def _slide_in_cup(scenario) -> float:
     return float(np.linalg.norm((seen["last"] - seen["lift_small_cup"])[:2]))
 
 
+@pytest.mark.slow
 def test_a_held_part_stays_where_it_sealed_with_the_hold_and_drifts_without():
     """Friction alone lets the part slide in the sealed cup during the transfer (the 1 ms step's
     drift, ~1.4 µm per mm travelled: 0.6 mm here); the hold keeps it within 0.1 mm."""
@@ -66,6 +68,7 @@ def test_a_held_part_stays_where_it_sealed_with_the_hold_and_drifts_without():
     assert held < 0.1e-3  # 0.04 mm measured
 
 
+@pytest.mark.slow
 def test_plant_only_replay_reproduces_a_run_with_the_hold():
     """bench/plant.py records the hold's links per step and replays them: bit for bit."""
     from drake_kitting.bench import plant as bench_plant

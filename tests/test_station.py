@@ -140,6 +140,7 @@ def test_cup_beyond_its_capture_band_exerts_no_force_and_within_it_does():
     assert near[0] > 0.001 and near[1] > 5.0, f"no pull within the capture band: {near}"
 
 
+@pytest.mark.slow
 def test_small_cup_holds_off_centre_part_and_settles(record_property):
     part = "resin_part_1cm"
     s = _scenario(part)

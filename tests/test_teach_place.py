@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from drake_kitting.config.part import load_part
 from drake_kitting.kitting.scoring import POSITION_TOLERANCE_MM
 from drake_kitting.kitting.teach_place import teach_place
@@ -9,6 +11,7 @@ from drake_kitting.kitting.trial import TrialSpec, run_trial
 from drake_kitting.paths import ROOT
 
 
+@pytest.mark.slow
 def test_a_taught_place_residual_touches_the_place_up(tmp_path):
     """The teach measures a real residual of the untaught 1 cm part, and a part file carrying
     it (the optional user override) lands closer to its seat than the teach's cycle did."""
