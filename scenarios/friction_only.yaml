@@ -28,6 +28,7 @@ suction:
   hold_stiffness: 0.0
   hold_damping_time: 0.01
   hold_friction: 1.0
+  hold_replaces_friction: false
 pad_sensor:
   push_scale: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
   tilt_scale: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]

@@ -1,6 +1,8 @@
 """The sealed lips' hold (station/seal_hold.py): on by default, it keeps a held part where it
 sealed, and the plant-only replay reproduces a run with it."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from pydrake.systems.framework import EventStatus
@@ -96,3 +98,69 @@ def test_a_scripted_rig_solves_its_poses_with_the_hold_in_the_plant():
     X_WP = plant.CalcRelativeTransform(plant.CreateDefaultContext(), plant.world_frame(), palm)
     q = hand_pose_ik(plant, palm, X_WP, q0)
     assert np.allclose(q, q0, atol=1e-3)
+
+
+def _lip_shear_in_transfer(scenario, time_limit=8.0):
+    """The 10 cm case held by the large cup in its lift and transfer (its whole cycle run, or
+    up to ``time_limit``): (the largest contact force on
+    the part across the lip [N], the cups that hold, the cup's friction in the SceneGraph
+    context after the trial)."""
+    from pydrake.multibody.plant import CoulombFriction
+
+    spec = TrialSpec(part="resin_case_10cm", scenario=scenario, time_limit=time_limit)
+    trial = build_trial(spec)
+    plant, station = trial.station.plant, trial.station
+    sg = station.scene_graph
+    cup = plant.GetBodyByName("finger_3_cup_large")
+    (geometry,) = plant.GetCollisionGeometriesForBody(cup)
+    names = trial.controller.task.phase_names
+    seen = {}
+
+    def monitor(root):
+        phase = names[int(trial.controller.output("phase_id", root)[0])]
+        if phase not in ("lift_large_cup", "approach_place_large_cup"):
+            return EventStatus.DidNothing()
+        pc = plant.GetMyContextFromRoot(root)
+        results = plant.get_contact_results_output_port().Eval(pc)
+        inspector = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(root)).inspector()
+        R_WC = plant.EvalBodyPoseInWorld(pc, cup).rotation()
+        for i in range(results.num_hydroelastic_contacts()):
+            surface = results.hydroelastic_contact_info(i).contact_surface()
+            if geometry in (surface.id_M(), surface.id_N()):
+                f_C = R_WC.inverse() @ results.hydroelastic_contact_info(i).F_Ac_W().translational()
+                seen["shear"] = max(seen.get("shear", 0.0), float(np.hypot(f_C[0], f_C[1])))
+                seen["mu"] = (
+                    inspector.GetProximityProperties(geometry)
+                    .GetProperty("material", "coulomb_friction")
+                    .dynamic_friction()
+                )
+        seen["holds"] = len(station.seal_hold.holds)
+        return EventStatus.DidNothing()
+
+    station.attach(trial.simulator, monitor)
+    run_trial(spec, trial=trial)
+    root = trial.simulator.get_context()
+    after = sg.get_query_output_port().Eval(sg.GetMyContextFromRoot(root)).inspector()
+    model = sg.model_inspector().GetProximityProperties(geometry)
+    assert isinstance(model.GetProperty("material", "coulomb_friction"), CoulombFriction)
+    return seen, after.GetProximityProperties(geometry), model
+
+
+@pytest.mark.slow
+def test_a_holding_cup_has_a_frictionless_lip_and_its_links_alone_hold():
+    """``hold_replaces_friction``: while it holds, the cup's contact carries no shear (the
+    links do); with friction in parallel (the default) the two fight: the contact's friction
+    sits at about 7.6 N against the links. The cup's friction is its model's again once it
+    lets go."""
+    default = load_scenario()
+    assert not default.suction.hold_replaces_friction
+    replaced = dataclasses.replace(default.suction, hold_replaces_friction=True)
+    held, after, model = _lip_shear_in_transfer(default.replace(suction=replaced))
+    assert held["holds"] == 1 and held["mu"] == 0.0
+    assert held["shear"] < 0.5, held  # 0.04 N measured (the patch's own tilt)
+    friction = model.GetProperty("material", "coulomb_friction")
+    restored = after.GetProperty("material", "coulomb_friction")
+    assert restored.dynamic_friction() == friction.dynamic_friction() > 0.0
+    fought, _, _ = _lip_shear_in_transfer(default, time_limit=2.2)
+    assert fought["holds"] == 1 and fought["mu"] == friction.dynamic_friction()
+    assert fought["shear"] > 3.0, fought  # 7.6 N measured

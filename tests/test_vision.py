@@ -144,6 +144,23 @@ def test_color_blob_ignores_other_colours():
     assert f3.centroid_px == pytest.approx(f.centroid_px)
 
 
+def test_a_colour_blob_split_by_its_own_edge_line_is_one_blob():
+    """A step of the part's own colour renders its edge as a line a pixel or two wide outside
+    the tolerance; the mask's closing (``CLOSE_KERNEL``) keeps the part one blob, with the
+    centroid and area of the whole (without it the larger piece alone: a 9 px jump)."""
+    spec = red_blob(min_area_px=100.0, max_area_px=20000.0)
+    whole = extract_features(rotated_rect((160.0, 120.0), 90.0, 40.0, 0.0), spec)
+    for width in (1, 2):
+        img = rotated_rect((160.0, 120.0), 90.0, 40.0, 0.0)
+        img[:, 180 : 180 + width, :3] = (120, 30, 25)  # the step's shaded edge, out of tolerance
+        f = extract_features(img, spec)
+        assert f.valid
+        assert f.centroid_px == pytest.approx(whole.centroid_px, abs=0.6)
+        assert f.area_px == pytest.approx(whole.area_px, rel=0.01)
+        pieces = cv2.connectedComponents(cv2.inRange(img[..., :3], (160, 0, 0), (240, 80, 70)))[0]
+        assert pieces - 1 == 2  # the thresholded mask alone has two blobs
+
+
 def test_largest_within_limits():
     img = disc_on_patch((130.0, 120.0), 20.0)
     cv2.circle(img, (200, 120), 8, (0, 0, 0, 255), -1)

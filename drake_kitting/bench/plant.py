@@ -168,7 +168,7 @@ def replay(scenario, initial, steps) -> dict:
     # The lips' hold as the run applied it (``station/seal_hold.py``).
     hold = None
     if seal_links:
-        hold = SealHoldApplier(plant, hand, None, seal_links, scenario.suction)
+        hold = SealHoldApplier(plant, hand, None, seal_links, scenario.suction, scene_graph)
         hold.reset(context)
     for (t, arm_x, hand_x, forces, locks, holds), (t_next, *_) in zip(
         steps[:-1], steps[1:], strict=True

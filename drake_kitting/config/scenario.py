@@ -78,6 +78,11 @@ class SuctionConfig:
     hold_stiffness: float = num(10000.0, nonnegative=True)
     hold_damping_time: float = num(0.01, nonnegative=True)
     hold_friction: float = num(1.0, positive=True)
+    #: While a cup holds, its lip's contact has no friction and the links alone are the lip's
+    #: shear (true); or links and contact friction in parallel (false), where the two fight
+    #: and the friction sits at its limit. Measured in session 16, not the default: held-out
+    #: large-suction parts 17/30 against 18/30, placement errors larger (docs/design_notes.md).
+    hold_replaces_friction: bool = False
 
 
 @dataclass

@@ -395,9 +395,7 @@ def make_station(
         applier = IdleLockApplier(plant, idle_lock)
     seal_hold = None
     if seal_links:
-        seal_hold = SealHoldApplier(
-            plant, hand, suction, seal_links, scenario.suction, scene_graph.model_inspector()
-        )
+        seal_hold = SealHoldApplier(plant, hand, suction, seal_links, scenario.suction, scene_graph)
 
     builder.ExportOutput(plant.get_body_poses_output_port(), "ground_truth_body_poses")
     builder.ExportOutput(suction.GetOutputPort("suction_seal"), "ground_truth_suction_seal")

@@ -15,7 +15,9 @@ began, each through two links of length :data:`LINK` along the lip's x and y: a 
 torsion hold. Along the cup's axis only the contact and the pad's compliance act, as without
 the hold. The links are inactive until a hold begins; each is a spring of stiffness
 ``SuctionConfig.hold_stiffness`` and damping ``hold_stiffness · hold_damping_time``, in
-parallel with the lip's contact friction.
+parallel with the lip's contact friction; or, with ``hold_replaces_friction``, in its place:
+while a cup holds, its contact is frictionless and the links are the lip's shear, up to the
+slip below (:meth:`SealHoldApplier._sync_friction`; an option, not the default).
 
 **Decision** (every step, from the suction system's own state, never the controller's):
 
@@ -27,10 +29,11 @@ parallel with the lip's contact friction.
   μ · N`` (μ the lip's and the part's static friction, combined by Drake's rule; N the
   contact's normal force, which carries the vacuum's pull): the links are set to the present
   poses again. The net shear, because the two fight while the links undo the drift (the links
-  stretch until their pull matches the friction, about 2 N on the small cup, and the net stays
-  near zero), but add up under a real load (a guide push), so the lip slips at a real seal's
-  strength. (A threshold on the links' pull alone had to be 3 P·A to hold at all, and then
-  held guide-pushed parts too hard: docs/design_notes.md, session 14);
+  stretch until their pull matches the friction, about 2 N on the small cup and 7.6 N on the
+  large, and the net stays near zero), but add up under a real load (a guide push), so the lip
+  slips at a real seal's strength. (A threshold on the links' pull alone had to be 3 P·A to
+  hold at all, and then held guide-pushed parts too hard: docs/design_notes.md, session 14.)
+  With the contact frictionless while held, the net shear is the links' pull;
 * *free* when the valve shuts, the seal opens (factor < 1) or the vacuum falls below the
   threshold: the links are deactivated and contact friction alone acts, as before the hold.
 
@@ -46,6 +49,7 @@ locks do (``idle_lock.py``).
 from __future__ import annotations
 
 import numpy as np
+from pydrake.geometry import ProximityProperties, RoleAssign
 from pydrake.multibody.plant import (
     CalcContactFrictionFromSurfaceProperties,
     CoulombFriction,
@@ -123,12 +127,12 @@ class SealHoldApplier:
     """Applies the lip hold between steps (see the module docstring); call it with the root
     context after every step (``Station.attach``). ``holds``: cup k → the part body it holds."""
 
-    def __init__(
-        self, plant, hand, suction, constraints: dict, config: SuctionConfig, inspector=None
-    ):
-        """``inspector``: the SceneGraph's model inspector (the lip's and the parts' friction;
-        a replay that only re-applies states needs none)."""
+    def __init__(self, plant, hand, suction, constraints: dict, config: SuctionConfig, scene_graph):
+        """``scene_graph``: the plant's SceneGraph (the lip's and the parts' friction, and the
+        held cups' frictionless contact, ``SuctionConfig.hold_replaces_friction``)."""
         self._plant = plant
+        self._scene_graph = scene_graph
+        inspector = scene_graph.model_inspector()
         self._suction = suction
         self._constraints = constraints
         self._config = config
@@ -166,6 +170,13 @@ class SealHoldApplier:
             for body in [*self._cups, *(plant.get_body(BodyIndex(b)) for _, b in constraints)]
             for g in plant.GetCollisionGeometriesForBody(body)
         }
+        #: Each cup's collision geometries with their model proximity properties, and the cups
+        #: whose lip is frictionless in the context now (those that hold).
+        geometries = [plant.GetCollisionGeometriesForBody(c) for c in self._cups]
+        self._cup_geometries = [
+            [(g, inspector.GetProximityProperties(g)) for g in gs] for gs in geometries
+        ]
+        self._frictionless: set[int] = set()
 
     def reset_on_initialize(self) -> None:
         """Its next call (the Simulator's at initialisation) first frees every link."""
@@ -190,6 +201,7 @@ class SealHoldApplier:
             self._free(pc, k)
         for k, body, points in state:
             self._set(pc, k, body, [np.array(p) for p in points])
+        self._sync_friction(root_context)
 
     def reset(self, root_context) -> None:
         """Every link inactive, nothing held."""
@@ -199,6 +211,35 @@ class SealHoldApplier:
         self.holds.clear()
         self._p_OQ.clear()
         self._started = True
+        self._frictionless = set(range(hg.NUM_CUPS))  # restore every cup's friction
+        self._sync_friction(root_context)
+
+    def _sync_friction(self, root_context) -> None:
+        """A holding cup's lip contact frictionless, every other cup's as modelled
+        (``SuctionConfig.hold_replaces_friction``).
+
+        With contact friction in parallel, the links and the friction fought: each step's drift
+        (the module docstring) stretched the links, the friction resisted their pull-back, and
+        the two settled at the friction's limit (the 10 cm case: links 7.6 N against friction
+        7.6 N, of μ N ≈ 9 N). Any extra shear, a part stopping in the guide's corner, then slid
+        the lip, and, re-anchored every step, it kept sliding (seed 7000's stepped box: 37 mm,
+        the vacuum lost). Without friction the links alone hold, up to the slip's μ N. The
+        friction is the geometry's proximity property in the SceneGraph context
+        (``AssignRole(..., kReplace)``, 2 ms a change), so while it holds the cup has no
+        friction against anything: its lip touches only the part it holds."""
+        want = set(self.holds) if self._config.hold_replaces_friction else set()
+        if want == self._frictionless:
+            return
+        sg = self._scene_graph
+        sgc = sg.GetMyMutableContextFromRoot(root_context)
+        source = self._plant.get_source_id()
+        for k in want ^ self._frictionless:
+            for g, model in self._cup_geometries[k]:
+                props = ProximityProperties(model)
+                if k in want:
+                    props.UpdateProperty("material", "coulomb_friction", CoulombFriction(0.0, 0.0))
+                sg.AssignRole(sgc, source, g, props, RoleAssign.kReplace)
+        self._frictionless = want
 
     def _anchor(self, pc, k: int, body: int) -> None:
         """Cup k's links to ``body`` set to the present poses (zero stretch) and active."""
@@ -304,3 +345,5 @@ class SealHoldApplier:
             if self._net_shear_exceeds(pc, k, body):
                 self._anchor(pc, k, body)
                 self.slips += 1
+        if pc is not None:
+            self._sync_friction(root_context)

@@ -240,8 +240,17 @@ def _square_yaw(roi: np.ndarray, u0: float, v0: float) -> float | None:
     return wrap_period((math.atan2(m4.imag, m4.real) - math.pi) / 4.0, math.pi / 2)
 
 
+#: A colour blob's mask is closed (dilated, then eroded) with this square kernel [px]: an edge
+#: inside one part (a step or boss of its own colour) renders as a line one or two pixels wide
+#: outside the colour's tolerance, and split the part's blob in some frames and not in others
+#: (seed 7000's stepped box: 4480 and 5720 px in turn, its centroid jumping 9 px, and the pick
+#: alignment timed out). Closing bridges such lines; the blob's outline moves by nothing.
+CLOSE_KERNEL = np.ones((3, 3), np.uint8)
+
+
 def feature_mask(rgba: np.ndarray, spec: FeatureSpec) -> np.ndarray:
-    """The uint8 (0/255) mask of pixels that match ``spec``; ``rgba`` is H×W×4 (or ×3) uint8."""
+    """The uint8 (0/255) mask of pixels that match ``spec``; ``rgba`` is H×W×4 (or ×3) uint8.
+    A colour blob's mask is closed by :data:`CLOSE_KERNEL`."""
     channels = rgba.shape[2]
     if spec.kind == "dark_blob":
         code = cv2.COLOR_RGBA2GRAY if channels == 4 else cv2.COLOR_RGB2GRAY
@@ -253,7 +262,7 @@ def feature_mask(rgba: np.ndarray, spec: FeatureSpec) -> np.ndarray:
     hi = tuple(np.clip(c + tol, 0.0, 255.0))
     if channels == 4:  # alpha is ignored
         lo, hi = lo + (0.0,), hi + (255.0,)
-    return cv2.inRange(rgba, lo, hi)
+    return cv2.morphologyEx(cv2.inRange(rgba, lo, hi), cv2.MORPH_CLOSE, CLOSE_KERNEL)
 
 
 def _coverage_area(rgba: np.ndarray, labels: np.ndarray, label: int, box) -> float | None:
