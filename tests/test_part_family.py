@@ -114,6 +114,18 @@ def test_inside_the_envelope(families, method):
         assert spec.visual_feature.kind in env["features"]
 
 
+def test_a_large_suction_part_is_sucked_at_least_twice_the_walls_height_up(families):
+    """The narrowed envelope (session 16): the large cup's face, a step's lower face included,
+    stands >= LARGE_MIN_FACE_HEIGHT above the part's bottom; both kinds of step are drawn."""
+    assert pf.LARGE_MIN_FACE_HEIGHT == 2 * pf.GUIDE_WALL_HEIGHT == 12.0
+    details = set()
+    for path, data, spec in families["large_suction"]:
+        lo, _hi = (_mm(v) for v in bounding_box(spec))
+        assert _mm(spec.grasp_point)[2] - lo[2] >= pf.LARGE_MIN_FACE_HEIGHT - 1e-6, path.name
+        details.add(data["description"].split(":")[1].split(",")[0].strip())
+    assert {"box with a step (on the step)", "box with a step (below the step)"} <= details
+
+
 @pytest.mark.parametrize("method", pf.METHODS)
 def test_covers_the_envelope(families, method):
     """Thirty parts spread over the ranges: the mass, the friction and the grasp offset from

@@ -62,6 +62,9 @@ R_LARGE_CUP = hg.CUP_RADIUS[0] * 1e3
 R_SMALL_CUP = hg.CUP_RADIUS[1] * 1e3
 #: The guide's walls stand 6 mm above the seat's floor (models/scene/place_fixture.sdf).
 GUIDE_WALL_HEIGHT = 6.0
+#: The lowest sucked face of a large-suction part above its bottom [mm]: twice the guide's wall
+#: (the envelope's "narrowed" says why).
+LARGE_MIN_FACE_HEIGHT = 2 * GUIDE_WALL_HEIGHT
 #: Fingertips and cup rims over the walls' tops by this much at the part's touch-down [mm]: the
 #: shipped pinch parts' 7.5 mm over the floor (brass_block.yaml), measured to clear the walls.
 WALL_CLEARANCE = 1.5
@@ -157,7 +160,7 @@ ENVELOPE: dict[str, dict] = {
         "shapes": ("box", "box_boss", "box_step", "cylinder"),
         "footprint_x_mm": (30.0, 110.0),
         "footprint_y_mm": (24.0, 70.0),
-        "height_mm": (5.0, 40.0),
+        "height_mm": (LARGE_MIN_FACE_HEIGHT, 40.0),
         "mass_g": (10.0, 150.0),
         "com_offset_mm": (0.0, 15.0),
         "edge_margin_mm": R_LARGE_CUP + 2.0,
@@ -165,6 +168,16 @@ ENVELOPE: dict[str, dict] = {
         "mu_static": (0.3, 0.8),
         "features": ("color_blob", "dark_blob"),
         "narrowed": [
+            {
+                "what": "height of the sucked face",
+                "asked": "5–40 mm",
+                "drawn": f"{LARGE_MIN_FACE_HEIGHT:g}–40 mm (a step's lower face too)",
+                "why": "the pads sense a push only as their tilt about the lip, and a part held "
+                "lower than twice the 6 mm guide wall cannot tip over it: pushed into the corner, "
+                "its wall force rose to 20–29 N unread and the lip slid off (held-out seed 8000, "
+                "30 parts: all six with the face 6.4–11.2 mm high lost their vacuum in "
+                "slide_into_guide_corner_large_cup; all seven from 11.4 to 17.5 mm kitted)",
+            },
             {
                 "what": "footprint y",
                 "asked": "20–70 mm",
@@ -762,6 +775,8 @@ def _suction_part(rng, method: str, mass_g: float, colour) -> dict:
         return out
     # box_step: the raised part spans the full width from one x end.
     on_top = bool(rng.random() < 0.5)
+    if large and not on_top and base_h < LARGE_MIN_FACE_HEIGHT:
+        raise _Reject  # the lower face too low to suck (LARGE_MIN_FACE_HEIGHT)
     clearance = LARGE_TIP_CLEARANCE if large else SMALL_STRIP_CLEARANCE
     if on_top:
         step = _u(rng, 2 * margin, length - 4.0)
