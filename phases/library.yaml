@@ -190,9 +190,14 @@ phases:
     hold_vacuum: [finger_3_cup_small]
 
   release_suction:
-    description: valves shut, hold still while the cup vents
+    description: valves shut; while the cup vents, the arm holds still across and keeps the pad's push along its axis as at entry (eq. 3's force term)
     reference: current
-    K_xa: [10, 10, 10, 8, 8, 8]
+    # A light part still stuck to the venting cup rises at the cup's side; with the arm held
+    # still too, seed 8000's 6 g small-suction box stayed propped 2.8 deg, 0.7 mm up (placed
+    # 1.22 mm / 3.3 deg off); with the tared f_hnd z held at zero it lies flat (0.86 / 0.4).
+    K_xa: [10, 10, 0, 8, 8, 8]
+    K_fh: [0, 0, 0.3, 0, 0, 0]
+    f_hnd_tare: true
     min_duration: 0.1
     finish: arm
 

@@ -289,3 +289,32 @@ def test_the_mark_bar_and_the_pick_view_are_turned_off_the_pixel_rows():
     for name, phase in small.phases:
         if phase.reference == "pick_by_view":
             assert phase.view_offset[5] == pytest.approx(-15.0), name
+
+
+@pytest.mark.slow
+def test_a_light_part_is_left_flat_by_the_venting_cup(tmp_path):
+    """``release_suction`` keeps the pad's push as at entry (the tared f_hnd z) while the cup
+    vents: seed 8000's 6 g small-suction box (a generated part, its cup 11 mm off its centre of
+    mass) was left propped 2.8° and 0.7 mm up by the arm held still (placed 1.22 mm / 3.3°
+    off); now it lies flat on the seat's floor and is kitted."""
+    from drake_kitting.kitting import part_family
+    from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
+    from drake_kitting.kitting.scoring import true_seat_pose
+    from drake_kitting.kitting.trial import build_trial
+
+    path = part_family.generate_family("small_suction", 8, 8000, tmp_path)[7]
+    spec = TrialSpec(
+        part=str(path),
+        pick_error=list(PICK_ERROR_2),
+        place_error=list(PLACE_ERROR_2),
+        seed=8000 * 100003 + 7,
+    )
+    trial = build_trial(spec)
+    record, _ = run_trial(spec, trial=trial)
+    X_SO = true_seat_pose(trial.scenario, trial.part).inverse() @ trial.station.part_pose(
+        trial.simulator.get_context()
+    )
+    tilt = math.degrees(math.acos(min(1.0, X_SO.rotation().matrix()[2, 2])))
+    assert X_SO.translation()[2] < 1e-4 and tilt < 0.5, (X_SO.translation(), tilt)
+    _check(record)
+    assert record.place_angle_error_deg <= 1.0
