@@ -24,7 +24,7 @@ from test_controller_goal_judgement import Rig as GoalRig
 
 from drake_kitting.cli import main
 from drake_kitting.config.faults import FaultSpec, parse_fault_option
-from drake_kitting.config.phases import Phase
+from drake_kitting.config.phases import Phase, load_task
 from drake_kitting.config.scenario import load_scenario
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.parameters import (
@@ -36,7 +36,7 @@ from drake_kitting.controller.parameters import (
     REASON_NO_SEAL,
 )
 from drake_kitting.errors import InputError
-from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
+from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial, task_path
 from drake_kitting.paths import SCENARIOS_DIR
 from drake_kitting.station.faults import FaultInjector
 
@@ -338,7 +338,13 @@ def test_stuck_finger_while_pinching_is_found_when_it_must_open():
     record = _run("pcb", "stuck_finger:finger=1,on_phase=close_pinch_3")
     print(record.failure_reason, _latency(record))
     _failed(record, "finger 1 stuck in phase release_pinch_3", "release_pinch_3")
-    assert 0.0 < _latency(record) <= 4.0  # the rest of the cycle, at most
+    # Found within the release's timeout once the release begins. (The cycle to it is slow and
+    # varies: held by two fingers the board's slide along the side wall took 0.5 s, and 1.7 s
+    # since session 16's pick view, its alignment a few milliseconds shorter.)
+    (release,) = [p for p in record.phases if p["name"] == "release_pinch_3"]
+    timeout = dict(load_task(task_path("pinch_3_wall_by_wall")).phases)["release_pinch_3"].timeout
+    assert _latency(record) > 0.0
+    assert 0.0 < record.failure_time_s - release["t_start"] <= timeout
 
 
 @pytest.mark.slow
