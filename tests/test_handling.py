@@ -1,6 +1,7 @@
 """The handling rules (controller/handling.py): a pinch's squeeze and a suction part's
 acceleration, from the part's data."""
 
+import math
 import re
 
 import pytest
@@ -205,3 +206,51 @@ def test_the_torsion_term_holds_a_two_pad_part_against_its_turn_about_the_pads()
     # The shipped peg is held at its centre's line: the rule leaves it at the library's squeeze.
     peg = load_part("plastic_peg")
     assert grip_scale(load_task(part_task_path(peg)), peg) == 1.0
+
+
+# --- the corner-push rule ---------------------------------------------------------------------
+
+
+def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
+    """Upright cylinders (one vertical cylinder primitive) get the suction slide's r_d x and y
+    at their mean magnitude; parts with flat sides keep the library's push, harder towards the
+    first wall; no other phase changes."""
+    import yaml
+
+    from drake_kitting.controller.handling import corner_push_diagonal
+    from drake_kitting.kitting import part_family
+    from drake_kitting.kitting.trial import TrialSpec, resolve, round_footprint
+
+    slide = "slide_into_guide_corner_large_cup"
+    library = dict(load_task(paths.PHASES_DIR / "tasks" / "large_suction.yaml").phases)
+    x, y = library[slide].r_d[:2]
+    assert abs(y) > abs(x) > 0.0  # the library squares the part on its first wall
+    cylinder = box = boss = None
+    for path in part_family.generate_family("large_suction", 30, 9000, tmp_path):
+        text = yaml.safe_load(path.read_text())["description"]
+        if "upright cylinder" in text and cylinder is None:
+            cylinder = path
+        elif "box with a boss (round)" in text and boss is None:
+            boss = path
+        elif text.split(":")[1].strip().startswith("box,") and box is None:
+            box = path
+    assert cylinder and box and boss
+    for path, round_ in ((cylinder, True), (box, False), (boss, False)):
+        part = load_part(path)
+        assert round_footprint(part) is round_
+        assert corner_push_diagonal(round_footprint(part)) is round_
+        task = resolve(TrialSpec(part=str(path))).task
+        phases = dict(task.phases)
+        r_d = phases[slide].r_d
+        if round_:
+            m = (abs(x) + abs(y)) / 2
+            assert r_d[:2] == [math.copysign(m, x), math.copysign(m, y)]
+        else:
+            assert r_d[:2] == [x, y]
+        assert r_d[2:] == library[slide].r_d[2:]
+    round_task = resolve(TrialSpec(part=str(cylinder))).task
+    flat_task = resolve(TrialSpec(part=str(box))).task
+    pairs = zip(round_task.phases, flat_task.phases, strict=True)
+    changed = [n for (n, p), (_, q) in pairs if p.r_d != q.r_d]
+    assert changed == [slide]
+    assert not round_footprint(load_part("resin_case_10cm"))

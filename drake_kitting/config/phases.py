@@ -327,6 +327,22 @@ class Task:
         phases = [(n, turned(p) if p.r_d_frame == "place" else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_diagonal_corner_push(self) -> "Task":
+        """This task with the suction slides into the guide's corner (``hold_vacuum`` phases
+        with ``r_d_frame: place``) pushing along the corner's diagonal: r_d's x and y at their
+        mean magnitude, their signs kept (``controller/handling.py``: the corner-push rule)."""
+
+        def diagonal(p):
+            m = 0.5 * (abs(p.r_d[0]) + abs(p.r_d[1]))
+            r_d = [math.copysign(m, p.r_d[0]), math.copysign(m, p.r_d[1]), *p.r_d[2:]]
+            return dataclasses.replace(p, r_d=r_d)
+
+        phases = [
+            (n, diagonal(p) if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]) else p)
+            for n, p in self.phases
+        ]
+        return Task(name=self.name, phases=phases, file=self.file)
+
     def with_hold_acceleration(self, a: float) -> "Task":
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no

@@ -49,6 +49,7 @@ from drake_kitting.controller.diagram import (
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
     RULES,
+    corner_push_diagonal,
     hold_acceleration,
     pinch_3_place_task,
     pinch_across_seat_y,
@@ -297,6 +298,16 @@ def pad_torsion(part: PartSpec) -> tuple[float, float, float]:
     return d_h, float(-r[2]), max(r_p, 0.0)
 
 
+def round_footprint(part: PartSpec) -> bool:
+    """Whether the part's collision geometry is one upright cylinder (its footprint a disc):
+    the corner-push rule's datum (``controller/handling.py``)."""
+    solid = [g for g in part.geometry if g.collision]
+    if len(solid) != 1 or solid[0].shape != "cylinder":
+        return False
+    roll, pitch = solid[0].pose[3:5]
+    return abs(roll) < 1e-9 and abs(pitch) < 1e-9
+
+
 def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float:
     """The acceleration rule (``controller/handling.py``) for a suction part: its centre of mass
     below the lip and off the cup's axis, from its file's grasp point and mass properties."""
@@ -349,6 +360,8 @@ def resolve(
     task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
+        if corner_push_diagonal(round_footprint(part)):
+            task = task.with_diagonal_corner_push()
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()
     names = task.phase_names
