@@ -217,7 +217,6 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
     first wall; no other phase changes."""
     import yaml
 
-    from drake_kitting.controller.handling import corner_push_diagonal
     from drake_kitting.kitting import part_family
     from drake_kitting.kitting.trial import TrialSpec, resolve, round_footprint
 
@@ -238,7 +237,6 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
     for path, round_ in ((cylinder, True), (box, False), (boss, False)):
         part = load_part(path)
         assert round_footprint(part) is round_
-        assert corner_push_diagonal(round_footprint(part)) is round_
         task = resolve(TrialSpec(part=str(path))).task
         phases = dict(task.phases)
         r_d = phases[slide].r_d

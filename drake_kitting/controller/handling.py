@@ -4,6 +4,15 @@ The phase library is one for every part; these rules adapt its phases to a part'
 of mass, friction and grasp, so that a new part needs its data only (the pinch-axis rule is
 :func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`).
 
+**The corner-push rule** (suction, the place by guide contact). The library's slide into the
+guide's corner pushes towards the −y wall twice as fast as towards −x, so that a part with flat
+sides squares its face on that wall before it is dragged along it (the 10 cm case pushed
+diagonally wedged its yaw error into the corner: 10 of 20 Monte Carlo draws seated). A part
+with a round footprint (``kitting/trial.round_footprint``: one upright cylinder) has no face to
+square; pressed on one wall it tips against it and the push along the wall cannot drag it, so
+it is pushed along the corner's diagonal (``Task.with_diagonal_corner_push``; measured in
+docs/design_notes.md, session 16). Our addition; the paper places only a box by contact.
+
 **The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
 holds while
 
@@ -158,19 +167,3 @@ def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
     if face_bottom is not None and face_bottom > wall_height:
         return "pinch_3_wall_by_wall"
     return "pinch_3"
-
-
-def corner_push_diagonal(round_footprint: bool) -> bool:
-    """**The corner-push rule** (suction, the place by guide contact): whether the slide into
-    the guide's corner pushes along the corner's diagonal (``Task.with_diagonal_corner_push``)
-    rather than harder towards the first wall, as the library writes it.
-
-    The library's slide pushes towards the −y wall twice as fast as towards −x: a part with
-    flat sides meets that wall first and squares its face against it, then is dragged along
-    it (the 10 cm case under Monte Carlo needs this: pushed diagonally it wedged a yaw error
-    into the corner, 10 of 20 seated). A part with a round footprint has no face to square;
-    pressed on one wall it tipped 4° against it, and the push along the wall could not drag it
-    (upright cylinders kitted 4 of 15 on seeds 8000 and 9000). Pushed diagonally it meets both
-    walls together (seed 7000's and 9000's four cylinders: 2.5–3.6 mm → 0.19–0.27 mm off).
-    Our addition; the paper places only a box by contact."""
-    return bool(round_footprint)

@@ -49,7 +49,6 @@ from drake_kitting.controller.diagram import (
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
     RULES,
-    corner_push_diagonal,
     hold_acceleration,
     pinch_3_place_task,
     pinch_across_seat_y,
@@ -360,7 +359,7 @@ def resolve(
     task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
-        if corner_push_diagonal(round_footprint(part)):
+        if round_footprint(part):  # the corner-push rule (controller/handling.py)
             task = task.with_diagonal_corner_push()
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()

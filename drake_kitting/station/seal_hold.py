@@ -211,22 +211,19 @@ class SealHoldApplier:
         self.holds.clear()
         self._p_OQ.clear()
         self._started = True
-        self._frictionless = set(range(hg.NUM_CUPS))  # restore every cup's friction
-        self._sync_friction(root_context)
+        if self._config.hold_replaces_friction:
+            self._frictionless = set(range(hg.NUM_CUPS))  # restore every cup's friction
+            self._sync_friction(root_context)
 
     def _sync_friction(self, root_context) -> None:
         """A holding cup's lip contact frictionless, every other cup's as modelled
         (``SuctionConfig.hold_replaces_friction``).
 
-        With contact friction in parallel, the links and the friction fought: each step's drift
-        (the module docstring) stretched the links, the friction resisted their pull-back, and
-        the two settled at the friction's limit (the 10 cm case: links 7.6 N against friction
-        7.6 N, of μ N ≈ 9 N). Any extra shear, a part stopping in the guide's corner, then slid
-        the lip, and, re-anchored every step, it kept sliding (seed 7000's stepped box: 37 mm,
-        the vacuum lost). Without friction the links alone hold, up to the slip's μ N. The
-        friction is the geometry's proximity property in the SceneGraph context
-        (``AssignRole(..., kReplace)``, 2 ms a change), so while it holds the cup has no
-        friction against anything: its lip touches only the part it holds."""
+        With friction in parallel the two fight and the friction sits at its limit (the module
+        docstring; docs/design_notes.md, session 16); without it the links alone hold, up to
+        the slip's μ N. The friction is the geometry's proximity property in the SceneGraph
+        context (``AssignRole(..., kReplace)``, 2 ms a change), so while it holds the cup has
+        no friction against anything: its lip touches only the part it holds."""
         want = set(self.holds) if self._config.hold_replaces_friction else set()
         if want == self._frictionless:
             return

@@ -240,11 +240,9 @@ def _square_yaw(roi: np.ndarray, u0: float, v0: float) -> float | None:
     return wrap_period((math.atan2(m4.imag, m4.real) - math.pi) / 4.0, math.pi / 2)
 
 
-#: A colour blob's mask is closed (dilated, then eroded) with this square kernel [px]: an edge
-#: inside one part (a step or boss of its own colour) renders as a line one or two pixels wide
-#: outside the colour's tolerance, and split the part's blob in some frames and not in others
-#: (seed 7000's stepped box: 4480 and 5720 px in turn, its centroid jumping 9 px, and the pick
-#: alignment timed out). Closing bridges such lines; the blob's outline moves by nothing.
+#: A colour blob's mask is closed (dilated, then eroded) with this kernel: an edge inside one
+#: part (a step of its own colour) renders as a 1-2 px line outside the colour's tolerance and
+#: split the blob in some frames only (docs/design_notes.md, session 16).
 CLOSE_KERNEL = np.ones((3, 3), np.uint8)
 
 
