@@ -70,7 +70,10 @@ phases:
     tool_point: finger_3_cup_small
     K_fh: [0, 0, 0.24, 0, 0, 0]
     K_xa: [10, 10, 0, 16, 16, 16]
-    suction: [finger_3_cup_small]
+    # The valve stays shut until the lip rests on the part (suck_small_cup): opened on the way
+    # down, the capture band pulled a light part up off the belt, tipped 5° to meet the lip,
+    # and it fell back 0.8 mm aside (docs/design_notes.md, session 17).
+    suction: []
     # 0.08 m/s, slower than the large cup: struck 10 mm off its centre of mass, the 1 cm part
     # twists in the cup (docs/design_notes.md).
     r_d: [0, 0, -0.08, 0, 0, 0]
@@ -562,8 +565,18 @@ phases:
     offset: [0, 0, 0, 0, 0, 0]
     r_d: [-0.005, -0.05, 0, 0, 0, 0]
     K_xa: [10, 0, 10, 8, 8, 8]
-    K_fh: [0, 0.25, 0, 0, 0, 0]
-    # As slide_along_guide_side_pinch_3: the push ends by the arm's creep at the wall.
+    # Row y: y-y 0.25 as slide_along_guide_side_pinch_3 (the push ends by the arm's creep at
+    # the wall), and y-z 0.1: a push up on the hand brakes the push along the wall. The wall
+    # meets the part below the pads and rolls it about the pinch axis, which the pads do not
+    # sense; the roll lifts the part's centre (f_hnd z 0.05 N sliding, 0.6-0.9 N at the wall).
+    # Gains in world axes, as every K_fh here (docs/design_notes.md, session 17).
+    K_fh:
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0.25, 0.1, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
     eps_arm: 0.03
     settle_time: 0.1
   set_down_in_guide_corner_pinch_3:
@@ -571,7 +584,9 @@ phases:
     description: in the corner, lower the part 5 mm onto the seat's bottom, pressed lightly into
       both walls, before the fingers open (released 4 mm up, it drops and turns)
     offset: [0, 0, 0.005, 0, 0, 0]
-    r_d: [-0.005, -0.005, 0, 0, 0, 0]
+    # 1.5 mm into the wall slid along (y): the braked slide stops at the wall's first touch,
+    # and pressed 0.5 mm a 179 g block turned 1.1° on release (docs/design_notes.md, session 17).
+    r_d: [-0.005, -0.015, 0, 0, 0, 0]
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
     # Eq. (6) without the tilt term: a heavy part's weight tilts the pads (-0.24 rad, 180 g) and,
@@ -714,6 +729,11 @@ phases:
     offset: [0, 0, 0.015, 0, 0, 90]
     K_xa: [15, 15, 15, 10, 10, 10]
     v_max: 0.8
+    # Ramped and braked at the squeeze rule's design acceleration (controller/handling.py):
+    # started at once (no ramp), a part held 5 mm over its centre of mass turned 8° about the
+    # pads' line and slid 1.7 mm along them (docs/design_notes.md, session 17).
+    a_max: 5.0
+    d_max: 5.0
     eps_arm: 0.03
     finish: arm
   descend_to_seat_by_mark_pinch_2:

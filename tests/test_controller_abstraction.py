@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue, Value
-from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
 from drake_kitting.config.phases import phase_from_data
@@ -47,7 +47,7 @@ def make(plant, p, config=None, **inputs):
         finger_velocity=np.zeros(6),
         pad_readings=np.zeros(18),
         suction_pressure=np.zeros(6),
-        camera_features=np.zeros(4),
+        camera_features=np.zeros(5),
         q_cmd=Q_FINGERS,
     )
     values.update(inputs)
@@ -246,6 +246,43 @@ def test_pick_by_view_corrects_the_given_pick_by_what_the_camera_found(plant):
     assert not np.allclose(plain, out(block, context, "pose_error")[0:3])
 
 
+def _correction_after_a_vision_phase(plant, yaw_seen: bool):
+    """(C, X_WE): the vision correction a pick_by_view phase makes right after a vision phase
+    whose last valid feature had (or had no) yaw; X_WE is the camera the given pick expected."""
+    view_offset = [0.0, 0.0, -0.1, 0.0, 0.0, -15.0]  # [m, deg]
+    p = params(reference="pick_by_view", view_offset=view_offset, tool_point="finger_3_cup_small")
+    block, context = make(plant, p)
+    entry = context.get_mutable_discrete_state(block._s_entry).get_mutable_value()
+    entry[28] = 1.0  # the previous phase was a vision phase (_I_VIS)
+    vfb = context.get_mutable_discrete_state(block._s_vfb).get_mutable_value()
+    vfb[6] = 1.0 if yaw_seen else 0.0
+    e = block.GetOutputPort("abstract_data").Eval(context).entry
+    C = RigidTransform(RotationMatrix(np.reshape(e[30:39], (3, 3))), e[39:42])
+    R_view = RollPitchYaw(0.0, 0.0, math.radians(view_offset[5]))
+    X_WE = PICK @ FEATURE @ RigidTransform(R_view, view_offset[0:3])
+    return C, X_WE
+
+
+def test_pick_by_view_keeps_the_given_yaw_when_the_feature_had_none(plant):
+    """A feature without a yaw (a disc, a near-square) measured the camera's position and tilt
+    only: C keeps them and drops the camera's turn about its optical axis (the view's residual)."""
+    X_WC = palm_pose(plant) @ RigidTransform(hg.CAMERA_IN_P)
+    seen, X_WE = _correction_after_a_vision_phase(plant, yaw_seen=True)
+    assert np.allclose(seen.GetAsMatrix4(), (X_WC @ X_WE.inverse()).GetAsMatrix4(), atol=1e-9)
+    unseen, _ = _correction_after_a_vision_phase(plant, yaw_seen=False)
+    # The expected camera is moved onto the actual camera's origin and optical axis ...
+    assert np.allclose(unseen.multiply(X_WE.translation()), X_WC.translation(), atol=1e-9)
+    z_E, z_C = X_WE.rotation().col(2), X_WC.rotation().col(2)
+    assert np.allclose(unseen.rotation().multiply(z_E), z_C, atol=1e-9)
+    # ... by the shortest turn (about an axis across both optical axes), not about the axis.
+    aa = unseen.rotation().ToAngleAxis()
+    assert aa.angle() > 0.01 and abs(aa.axis() @ z_E) < 1e-6
+    # The camera was turned about its axis against the expected one: the two corrections differ.
+    turn = (X_WE.rotation().inverse() @ X_WC.rotation()).ToQuaternion()
+    assert abs(turn.z()) > 0.05
+    assert not np.allclose(seen.rotation().matrix(), unseen.rotation().matrix(), atol=1e-3)
+
+
 def test_offset_frame_world_stands_off_straight_up(plant):
     """offset_frame world: the translation is along world axes however the reference tilts."""
     offset = [0.0, 0.0, 0.015, 0.0, 0.0, 0.0]
@@ -311,7 +348,7 @@ def test_camera_enable_selects_the_feature():
 def test_delta_x_eq5_switches_to_the_camera_with_i_vfb(plant):
     K_cam = np.diag([5e-4, 4e-4, 0.0, 0.0, 0.0, 0.8])
     p = params(reference="place", i_VFB=1, K_cam=np.diag(K_cam).tolist())
-    cam = np.array([1.0, 12.0, -7.0, 0.05])
+    cam = np.array([1.0, 12.0, -7.0, 0.05, 1.0])
     block, context = make(plant, p, camera_features=cam)
     R_WP = palm_pose(plant).rotation().matrix()
     dcam = np.zeros(6)
@@ -322,7 +359,7 @@ def test_delta_x_eq5_switches_to_the_camera_with_i_vfb(plant):
     # The given-pose error is still computed (for logs) but does not enter Δx.
     assert np.linalg.norm(out(block, context, "pose_error")) > 0.01
     # No feature: Δx = 0, and the block says so.
-    block.GetInputPort("camera_features").FixValue(context, np.array([0.0, 12.0, -7.0, 0.05]))
+    block.GetInputPort("camera_features").FixValue(context, np.array([0.0, 12.0, -7.0, 0.05, 1.0]))
     assert np.allclose(out(block, context, "delta_x"), 0.0)
     assert out(block, context, "camera_valid")[0] == 0.0
 
@@ -347,6 +384,34 @@ def test_current_reference_is_latched_at_phase_entry(plant):
     block.GetInputPort("phase_parameters").FixValue(context, Value[object](p2))
     e2 = out(block, context, "pose_error")
     assert np.allclose(e2[0:3], X_WP1.rotation().matrix() @ [0, 0, -0.03], atol=1e-12)
+
+
+def test_a_camera_frame_is_paired_with_the_camera_pose_at_its_arrival(plant):
+    """The vision correction's camera pose is latched when a frame's features arrive: an arm
+    still moving while the frame is held does not shift what the frame measured."""
+    p = params(reference="current", i_VFB=1, K_cam=[5e-4, 5e-4, 0, 0, 0, 0.8], tool_point="palm")
+    block, context = make(plant, p, camera_features=[1.0, 6.0, -4.0, 0.02, 1.0])
+    simulator = Simulator(block, context)
+    simulator.AdvanceTo(0.0025)
+
+    def vfb():
+        return context.get_discrete_state(block._s_vfb).get_value().copy()
+
+    X_WC0 = palm_pose(plant) @ RigidTransform(hg.CAMERA_IN_P)
+    first = vfb()
+    assert np.allclose(first[7:19], [*X_WC0.rotation().matrix().ravel(), *X_WC0.translation()])
+    assert np.allclose(first[0:6], out(block, context, "delta_x"))
+    # The arm moves on while the same frame is held: the pair stays the frame's.
+    q1 = Q_ARM + np.array([0.01, -0.02, 0.01, 0.0, 0.01, 0.0])
+    block.GetInputPort("arm_position").FixValue(context, q1)
+    simulator.AdvanceTo(0.006)
+    assert np.array_equal(vfb(), first)
+    # A new frame arrives: the pose then and its motion.
+    block.GetInputPort("camera_features").FixValue(context, [1.0, 3.0, -2.0, 0.01, 1.0])
+    simulator.AdvanceTo(0.009)
+    X_WC1 = palm_pose(plant, q1) @ RigidTransform(hg.CAMERA_IN_P)
+    assert np.allclose(vfb()[7:19], [*X_WC1.rotation().matrix().ravel(), *X_WC1.translation()])
+    assert np.allclose(vfb()[0:6], out(block, context, "delta_x"))
 
 
 def test_v_arm_norm_is_the_tool_point_speed_and_qdot_norm_the_mean_joint_speed(plant):

@@ -38,7 +38,7 @@ def build(phases):
         "finger_velocity": np.zeros(6),
         "pad_readings": np.zeros(18),
         "suction_pressure": np.zeros(6),
-        "camera_features": np.zeros(4),
+        "camera_features": np.zeros(5),
     }
     for name, v in values.items():
         c.GetInputPort(name).FixValue(cc, v)

@@ -209,7 +209,7 @@ def test_injector_triggers_at_a_time_or_on_a_phase_and_changes_only_its_signals(
         "suction_command_in": np.ones(6),
         "finger_position_command_in": np.full(6, 0.5),
         "finger_position": np.arange(6) * 0.1,
-        "camera_features_in": [1.0, 2.0, 3.0, 0.1],
+        "camera_features_in": [1.0, 2.0, 3.0, 0.1, 1.0],
     }
     for name, value in fix.items():
         inj.GetInputPort(name).FixValue(ctx, value)
@@ -225,7 +225,7 @@ def test_injector_triggers_at_a_time_or_on_a_phase_and_changes_only_its_signals(
     assert out("camera_features")[0] == 1.0 and out("camera_image").data[0, 0, 0] == 200
     sim.AdvanceTo(0.0305)
     assert np.allclose(out("finger_position_command"), [0.5, 0.5, 0.2, 0.3, 0.5, 0.5])
-    assert out("camera_features").tolist() == [0.0] * 4
+    assert out("camera_features").tolist() == [0.0] * 5
     assert out("suction_command").tolist() == [1.0] * 6  # phase a: not yet
     inj.GetInputPort("phase_id").FixValue(ctx, [1.0])
     sim.AdvanceTo(0.0405)

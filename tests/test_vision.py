@@ -102,7 +102,7 @@ def test_disc_centroid(center):
     assert f.area_px == pytest.approx(math.pi * 14.0**2, rel=0.1)  # cv2 draws the rim too
     # A disc has no major axis: yaw is reported as 0, flagged undefined.
     assert not f.yaw_defined and f.dyaw == 0.0
-    np.testing.assert_allclose(f.as_vector(), [1.0, f.du, f.dv, 0.0])
+    np.testing.assert_allclose(f.as_vector(), [1.0, f.du, f.dv, 0.0, 0.0])
 
 
 def test_reference_px():
@@ -181,7 +181,7 @@ def test_noise_specks_do_not_matter():
 
 def _assert_none(f: Features):
     assert not f.valid
-    np.testing.assert_array_equal(f.as_vector(), np.zeros(4))
+    np.testing.assert_array_equal(f.as_vector(), np.zeros(5))
 
 
 def test_no_feature_black_image():
@@ -408,7 +408,7 @@ def test_drake_render_moves_by_predicted_pixels(rendered_scene):
 def test_drake_no_render_when_disabled(rendered_scene):
     simulator, out, renders = _run(rendered_scene, 0.0, 0.0, periods=4)
     assert renders == 0
-    np.testing.assert_array_equal(out, np.zeros(4))
+    np.testing.assert_array_equal(out, np.zeros(5))
     # Turning it on renders at the next update; turning it off reads valid = 0 at once.
     diagram = rendered_scene[0]
     context = simulator.get_mutable_context()
@@ -447,7 +447,7 @@ def test_extractor_selects_the_feature_by_enable_value():
     simulator = Simulator(extractor, context)
     enable.FixValue(context, [1.0])
     simulator.AdvanceTo(2.5 / RATE_HZ)
-    valid, du, dv, _ = out.Eval(context)
+    valid, du, dv, _, _ = out.Eval(context)
     assert valid == 1.0
     assert (du, dv) == pytest.approx((150.0 - 159.5, 110.0 - 119.5), abs=0.2)
     # The part's feature (2): nothing (not the disc) until an update after the one that arms.
@@ -456,7 +456,7 @@ def test_extractor_selects_the_feature_by_enable_value():
     simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
     assert out.Eval(context)[0] == 0.0
     simulator.AdvanceTo(context.get_time() + 1.0 / RATE_HZ)
-    valid, du, dv, _ = out.Eval(context)
+    valid, du, dv, _, _ = out.Eval(context)
     assert valid == 1.0
     assert (du, dv) == pytest.approx((215.0 - 159.5, 70.0 - 119.5), abs=0.6)
 

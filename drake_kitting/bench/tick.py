@@ -88,7 +88,7 @@ def _fixed_inputs(controller, context) -> None:
         "pad_readings": np.tile([0.0012, 0.01, -0.02], hg.NUM_CUPS)
         + np.linspace(0.0, 3e-4, 3 * hg.NUM_CUPS),
         "suction_pressure": np.full(hg.NUM_CUPS, 55.0),
-        "camera_features": np.array([1.0, 4.0, -3.0, 0.02]),
+        "camera_features": np.array([1.0, 4.0, -3.0, 0.02, 1.0]),
     }
     for name, v in values.items():
         d.GetInputPort(name).FixValue(c, v)

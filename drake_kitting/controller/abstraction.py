@@ -68,6 +68,10 @@ _CUP, _PINCH_CENTRE, _CAMERA = ToolPoint.CUP, ToolPoint.PINCH_CENTRE, ToolPoint.
 #: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
 ENTRY_SIZE = 42
 _I_R, _I_P, _I_RD, _I_TARE, _I_VIS, _I_CV, _I_C = 1, 10, 13, 22, 28, 29, 30
+#: The last camera frame's record: motion asked (0:6), yaw seen (6), the camera's pose at its
+#: arrival (_VFB_X: R 9, p 3), its features (_VFB_F: the camera_features port's 5).
+_VFB_X, _VFB_F = 7, 19
+_VFB_SIZE = _VFB_F + 5
 
 
 def rotation_vector(R) -> list[float]:
@@ -245,12 +249,21 @@ class AbstractData:
         return RigidTransform(RotationMatrix(self.R_WP), self.p_WT)
 
 
+def _untwisted(R_WC: RotationMatrix, R_WE: RotationMatrix) -> RotationMatrix:
+    """``R_WC`` without its twist about the optical axis z relative to ``R_WE``: the swing-twist
+    split R_EC = swing · Rz(ψ), ψ = 2 atan2(q_z, q_w) of R_EC's quaternion; returns R_WE · swing."""
+    R_EC = R_WE.inverse() @ R_WC
+    q = R_EC.ToQuaternion()
+    psi = 2.0 * math.atan2(q.z(), q.w())
+    return R_WC @ RotationMatrix.MakeZRotation(-psi)
+
+
 class Abstraction(LeafSystem):
     """Raw-layer signals → Δx, f_hnd, Δf_fng, f_fng, q_act, |v_arm|, |q̇_act| (eqs. 5-7).
 
     Input ports: arm_position (6, rad), arm_velocity (6, rad/s), finger_position (6, rad),
     finger_velocity (6, rad/s), pad_readings (18), suction_pressure (6, kPa),
-    camera_features (4: valid, du, dv, dyaw), q_cmd (6, the hand command in force),
+    camera_features (5: valid, du, dv, dyaw, yaw_valid), q_cmd (6, the hand command in force),
     phase_parameters (abstract), pick_pose, place_pose (abstract RigidTransform: the given
     part poses X_W,part, with their errors), grasp_point (abstract RigidTransform X_part,G).
 
@@ -289,7 +302,7 @@ class Abstraction(LeafSystem):
         self._finger_v = vin("finger_velocity", _NJ)
         self._pads = vin("pad_readings", hg.NUM_CUPS * hg.READINGS_PER_CUP)
         self._pressure = vin("suction_pressure", hg.NUM_CUPS)
-        self._camera = vin("camera_features", 4)
+        self._camera = vin("camera_features", 5)
         self._q_cmd = vin("q_cmd", _NJ)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._pick = self.DeclareAbstractInputPort("pick_pose", Value(RigidTransform()))
@@ -307,9 +320,11 @@ class Abstraction(LeafSystem):
 
         # (State group indices are kept as ints: pybind converts them faster than the index type.)
         self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
-        #: The camera's remaining visual-feedback motion K_cam R_arm Δcam (world, 6) at the last
-        #: tick of a vision phase with a valid feature: the by-view references add it to C.
-        self._s_vfb = int(self.DeclareDiscreteState(np.zeros(6)))
+        #: The last valid camera frame of a vision phase (:data:`_VFB_SIZE`): the visual-feedback
+        #: motion it asked for, K_cam R_arm Δcam (world, 6), whether it had a yaw (1/0), the
+        #: camera's pose when it arrived (R row-major 9, p 3), and its features (to tell the next
+        #: frame's arrival). The by-view references add the motion to that pose.
+        self._s_vfb = int(self.DeclareDiscreteState(np.zeros(_VFB_SIZE)))
         # The bus: computed once per tick (a cached output), the named outputs read from it.
         self._data = self.DeclareAbstractOutputPort(
             "abstract_data",
@@ -374,7 +389,19 @@ class Abstraction(LeafSystem):
         if d.entry_new:  # this tick made the phase-entry record: keep it
             discrete_state.get_mutable_value(self._s_entry)[:] = d.entry
         if d.camera_valid[0] > 0.5:
-            discrete_state.get_mutable_value(self._s_vfb)[:] = d.delta_x
+            # Latched as a frame arrives (its features change), not every tick: the camera's
+            # pose then is where the frame was taken (within a control period), and the motion
+            # the frame asked for is measured from there. Read at a later tick, it missed the
+            # motion since: up to 16.7 ms at 60 Hz, 0.5 mm of a settling arm.
+            features = self._eval_camera(context)
+            vfb = discrete_state.get_mutable_value(self._s_vfb)
+            if not np.array_equal(vfb[_VFB_F:], features):
+                X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+                vfb[0:6] = d.delta_x
+                vfb[6] = features[4]
+                vfb[_VFB_X : _VFB_X + 9] = X_WC.rotation().matrix().ravel()
+                vfb[_VFB_X + 9 : _VFB_F] = X_WC.translation()
+                vfb[_VFB_F:] = features
 
     def _compute(self, context, value) -> None:
         """This tick's bus: the kinematics, f_hnd (eq. 6), the phase-entry record, Δx (eq. 5),
@@ -485,7 +512,7 @@ class Abstraction(LeafSystem):
             pose_error = (e[10] - p_WT[0], e[11] - p_WT[1], e[12] - p_WT[2], w[0], w[1], w[2])
         camera_valid = 0.0
         if p.i_VFB:
-            du_valid, du, dv, dyaw = self._eval_camera(context).tolist()
+            du_valid, du, dv, dyaw, _ = self._eval_camera(context).tolist()
             dcam = np.zeros(6)
             if du_valid > 0.5:
                 camera_valid = 1.0
@@ -581,17 +608,30 @@ class Abstraction(LeafSystem):
     def _vision_correction(d, e, old, expected_camera: RigidTransform, vfb) -> RigidTransform:
         """C = X_W,camera* ∘ expected_camera⁻¹: where vision put the camera vs. the given poses.
 
-        X_W,camera* is the camera now plus the motion the feedback still asked for at its last
-        valid frame, ``vfb`` = K_cam R_arm Δcam (eq. 5; world): a feedback that came to rest
-        within ε_arm stops ε_arm / K_xa short of centred, and that remainder is known.
+        X_W,camera* is the camera where the last valid frame was taken plus the motion that frame
+        still asked for, ``vfb`` = K_cam R_arm Δcam (eq. 5; world): a feedback that came to rest
+        within ε_arm stops ε_arm / K_xa short of centred, and that remainder is known. (The
+        camera's pose is latched as the frame arrives; the paper pairs the image with the pose
+        now, which a settling arm has left by up to a frame's motion.)
         Measured at the entry of a by-view phase that directly follows a vision phase (the
         camera is where the feedback left it), and kept in the entry record: the later by-view
         phases (e.g. the descent after the approach) reuse it, so each of them holds the
         corrected target and an approach may end before it has fully converged.
+
+        Where the feature had no yaw (``vfb[6]`` = 0: a disc, a near-square rectangle), the
+        camera's turn about its optical axis is the arm's tracking residual of the view, not a
+        measurement (a view ended within ε_arm = 0.05 left 3°): C keeps only the camera's
+        position and tilt, the given yaw stands. Our fill of a gap: the paper's features all had
+        a yaw.
         """
         if old[_I_VIS] > 0.5 or old[_I_CV] < 0.5:
             X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
             if old[_I_VIS] > 0.5:
+                if vfb[_VFB_X] != 0.0 or vfb[_VFB_X + 1] != 0.0 or vfb[_VFB_X + 2] != 0.0:
+                    X_WC = RigidTransform(
+                        RotationMatrix(np.reshape(vfb[_VFB_X : _VFB_X + 9], (3, 3))),
+                        vfb[_VFB_X + 9 : _VFB_F],
+                    )
                 w = np.asarray(vfb[3:6], dtype=float)
                 angle = float(np.linalg.norm(w))
                 R = (
@@ -600,6 +640,11 @@ class Abstraction(LeafSystem):
                     else RotationMatrix()
                 )
                 X_WC = RigidTransform(R @ X_WC.rotation(), X_WC.translation() + vfb[0:3])
+                if vfb[6] < 0.5:
+                    X_WC = RigidTransform(
+                        _untwisted(X_WC.rotation(), expected_camera.rotation()),
+                        X_WC.translation(),
+                    )
             C = X_WC @ expected_camera.inverse()
             e[_I_CV] = 1.0
             e[_I_C : _I_C + 9] = C.rotation().matrix().ravel()

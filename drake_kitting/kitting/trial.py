@@ -71,7 +71,12 @@ from drake_kitting.station.build import make_station
 from drake_kitting.station.camera import camera_info
 from drake_kitting.station.faults import FaultInjector, apply_scene_faults
 from drake_kitting.station.fixture import guide_wall_height
-from drake_kitting.station.vision import CameraFeatureExtractor, FeatureSpec, wrap_half_pi
+from drake_kitting.station.vision import (
+    CAMERA_FEATURES_SIZE,
+    CameraFeatureExtractor,
+    FeatureSpec,
+    wrap_half_pi,
+)
 
 #: Signals logged for the plots (controller outputs), and the logging period [s].
 LOGGED = ("delta_x", "f_hnd", "f_fng", "delta_f_fng", "v_arm_norm", "qdot_act_norm", "phase_id")
@@ -394,7 +399,7 @@ def build_trial(spec: TrialSpec | TrialInputs, meshcat=None) -> Trial:
         )
     else:
         _connect(builder, controller, station.diagram, None, injector)
-        blind = builder.AddSystem(ConstantVectorSource(np.zeros(4)))
+        blind = builder.AddSystem(ConstantVectorSource(np.zeros(CAMERA_FEATURES_SIZE)))
         blind.set_name("no_camera")
         builder.Connect(blind.get_output_port(), controller.diagram.GetInputPort("camera_features"))
     given_pick, given_place = _add_upper_system(builder, inputs, station, controller, X_PF)

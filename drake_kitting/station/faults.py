@@ -23,7 +23,7 @@ from drake_kitting.config.part import load_part
 from drake_kitting.config.scenario import PartPlacement, pose6
 from drake_kitting.robot import hand_geometry as hg
 
-_CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw] (station/vision.py)
+_CAMERA_FEATURES_SIZE = 5  # [valid, du, dv, dyaw, yaw_valid] (station/vision.py)
 _EPS_T = 1e-9
 
 

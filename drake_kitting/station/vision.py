@@ -66,7 +66,7 @@ MIN_SQUARE_ANISOTROPY = 0.3
 MAX_SQUARE_ELONGATION = 0.12
 
 #: Layout of the ``camera_features`` output port and of the extractor's discrete state.
-CAMERA_FEATURES_SIZE = 4  # [valid, du, dv, dyaw]
+CAMERA_FEATURES_SIZE = 5  # [valid, du, dv, dyaw, yaw_valid]
 
 
 @dataclass
@@ -200,10 +200,11 @@ class Features:
         return cls(valid=False)
 
     def as_vector(self) -> np.ndarray:
-        """``[valid, du, dv, dyaw]``, the layout of the ``camera_features`` port."""
+        """``[valid, du, dv, dyaw, yaw_valid]``, the layout of the ``camera_features`` port
+        (``yaw_valid``: 1 where ``dyaw`` was measured, :attr:`yaw_defined`)."""
         if not self.valid:
             return np.zeros(CAMERA_FEATURES_SIZE)
-        return np.array([1.0, self.du, self.dv, self.dyaw])
+        return np.array([1.0, self.du, self.dv, self.dyaw, 1.0 if self.yaw_defined else 0.0])
 
 
 def wrap_half_pi(angle: float) -> float:
@@ -406,9 +407,10 @@ class CameraFeatureExtractor(LeafSystem):
             selects which feature to look for: ``specs[k - 1]`` (1: the first, e.g. the guide
             mark; 2: the second, e.g. the part's own feature at the pick).
     Output port:
-        camera_features: ``[valid, du, dv, dyaw]`` (pixels, pixels, rad; see :class:`Features`).
+        camera_features: ``[valid, du, dv, dyaw, yaw_valid]`` (pixels, pixels, rad, 0/1; see
+            :meth:`Features.as_vector`).
 
-    A periodic discrete update at ``rate_hz`` stores the latest ``[valid, du, dv, dyaw]``; the
+    A periodic discrete update at ``rate_hz`` stores the latest of these; the
     first update after ``enable`` turns on or changes feature only arms it (a frame held by a
     camera shutter from before the switch must not be read as the new feature's). The
     image port is evaluated only in that update and only while ``enable`` is on, so the upstream
