@@ -386,34 +386,6 @@ def test_current_reference_is_latched_at_phase_entry(plant):
     assert np.allclose(e2[0:3], X_WP1.rotation().matrix() @ [0, 0, -0.03], atol=1e-12)
 
 
-def test_a_camera_frame_is_paired_with_the_camera_pose_at_its_arrival(plant):
-    """The vision correction's camera pose is latched when a frame's features arrive: an arm
-    still moving while the frame is held does not shift what the frame measured."""
-    p = params(reference="current", i_VFB=1, K_cam=[5e-4, 5e-4, 0, 0, 0, 0.8], tool_point="palm")
-    block, context = make(plant, p, camera_features=[1.0, 6.0, -4.0, 0.02, 1.0])
-    simulator = Simulator(block, context)
-    simulator.AdvanceTo(0.0025)
-
-    def vfb():
-        return context.get_discrete_state(block._s_vfb).get_value().copy()
-
-    X_WC0 = palm_pose(plant) @ RigidTransform(hg.CAMERA_IN_P)
-    first = vfb()
-    assert np.allclose(first[7:19], [*X_WC0.rotation().matrix().ravel(), *X_WC0.translation()])
-    assert np.allclose(first[0:6], out(block, context, "delta_x"))
-    # The arm moves on while the same frame is held: the pair stays the frame's.
-    q1 = Q_ARM + np.array([0.01, -0.02, 0.01, 0.0, 0.01, 0.0])
-    block.GetInputPort("arm_position").FixValue(context, q1)
-    simulator.AdvanceTo(0.006)
-    assert np.array_equal(vfb(), first)
-    # A new frame arrives: the pose then and its motion.
-    block.GetInputPort("camera_features").FixValue(context, [1.0, 3.0, -2.0, 0.01, 1.0])
-    simulator.AdvanceTo(0.009)
-    X_WC1 = palm_pose(plant, q1) @ RigidTransform(hg.CAMERA_IN_P)
-    assert np.allclose(vfb()[7:19], [*X_WC1.rotation().matrix().ravel(), *X_WC1.translation()])
-    assert np.allclose(vfb()[0:6], out(block, context, "delta_x"))
-
-
 def test_v_arm_norm_is_the_tool_point_speed_and_qdot_norm_the_mean_joint_speed(plant):
     v_arm = np.array([0.1, -0.05, 0.08, 0.02, -0.1, 0.3])
     v_fingers = np.array([0.1, -0.2, 0.0, 0.4, -0.3, 0.05])

@@ -68,10 +68,6 @@ _CUP, _PINCH_CENTRE, _CAMERA = ToolPoint.CUP, ToolPoint.PINCH_CENTRE, ToolPoint.
 #: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
 ENTRY_SIZE = 42
 _I_R, _I_P, _I_RD, _I_TARE, _I_VIS, _I_CV, _I_C = 1, 10, 13, 22, 28, 29, 30
-#: The last camera frame's record: motion asked (0:6), yaw seen (6), the camera's pose at its
-#: arrival (_VFB_X: R 9, p 3), its features (_VFB_F: the camera_features port's 5).
-_VFB_X, _VFB_F = 7, 19
-_VFB_SIZE = _VFB_F + 5
 
 
 def rotation_vector(R) -> list[float]:
@@ -320,11 +316,10 @@ class Abstraction(LeafSystem):
 
         # (State group indices are kept as ints: pybind converts them faster than the index type.)
         self._s_entry = int(self.DeclareDiscreteState(np.zeros(ENTRY_SIZE)))
-        #: The last valid camera frame of a vision phase (:data:`_VFB_SIZE`): the visual-feedback
-        #: motion it asked for, K_cam R_arm Δcam (world, 6), whether it had a yaw (1/0), the
-        #: camera's pose when it arrived (R row-major 9, p 3), and its features (to tell the next
-        #: frame's arrival). The by-view references add the motion to that pose.
-        self._s_vfb = int(self.DeclareDiscreteState(np.zeros(_VFB_SIZE)))
+        #: The camera's remaining visual-feedback motion K_cam R_arm Δcam (world, 6) at the last
+        #: tick of a vision phase with a valid feature, and whether that feature had a yaw (1/0):
+        #: the by-view references add the motion to C, and keep C's turn only if it was seen.
+        self._s_vfb = int(self.DeclareDiscreteState(np.zeros(7)))
         # The bus: computed once per tick (a cached output), the named outputs read from it.
         self._data = self.DeclareAbstractOutputPort(
             "abstract_data",
@@ -389,19 +384,9 @@ class Abstraction(LeafSystem):
         if d.entry_new:  # this tick made the phase-entry record: keep it
             discrete_state.get_mutable_value(self._s_entry)[:] = d.entry
         if d.camera_valid[0] > 0.5:
-            # Latched as a frame arrives (its features change), not every tick: the camera's
-            # pose then is where the frame was taken (within a control period), and the motion
-            # the frame asked for is measured from there. Read at a later tick, it missed the
-            # motion since: up to 16.7 ms at 60 Hz, 0.5 mm of a settling arm.
-            features = self._eval_camera(context)
             vfb = discrete_state.get_mutable_value(self._s_vfb)
-            if not np.array_equal(vfb[_VFB_F:], features):
-                X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
-                vfb[0:6] = d.delta_x
-                vfb[6] = features[4]
-                vfb[_VFB_X : _VFB_X + 9] = X_WC.rotation().matrix().ravel()
-                vfb[_VFB_X + 9 : _VFB_F] = X_WC.translation()
-                vfb[_VFB_F:] = features
+            vfb[0:6] = d.delta_x
+            vfb[6] = self._eval_camera(context)[4]
 
     def _compute(self, context, value) -> None:
         """This tick's bus: the kinematics, f_hnd (eq. 6), the phase-entry record, Δx (eq. 5),
@@ -608,11 +593,9 @@ class Abstraction(LeafSystem):
     def _vision_correction(d, e, old, expected_camera: RigidTransform, vfb) -> RigidTransform:
         """C = X_W,camera* ∘ expected_camera⁻¹: where vision put the camera vs. the given poses.
 
-        X_W,camera* is the camera where the last valid frame was taken plus the motion that frame
-        still asked for, ``vfb`` = K_cam R_arm Δcam (eq. 5; world): a feedback that came to rest
-        within ε_arm stops ε_arm / K_xa short of centred, and that remainder is known. (The
-        camera's pose is latched as the frame arrives; the paper pairs the image with the pose
-        now, which a settling arm has left by up to a frame's motion.)
+        X_W,camera* is the camera now plus the motion the feedback still asked for at its last
+        valid frame, ``vfb`` = K_cam R_arm Δcam (eq. 5; world): a feedback that came to rest
+        within ε_arm stops ε_arm / K_xa short of centred, and that remainder is known.
         Measured at the entry of a by-view phase that directly follows a vision phase (the
         camera is where the feedback left it), and kept in the entry record: the later by-view
         phases (e.g. the descent after the approach) reuse it, so each of them holds the
@@ -627,11 +610,6 @@ class Abstraction(LeafSystem):
         if old[_I_VIS] > 0.5 or old[_I_CV] < 0.5:
             X_WC = RigidTransform(d.X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
             if old[_I_VIS] > 0.5:
-                if vfb[_VFB_X] != 0.0 or vfb[_VFB_X + 1] != 0.0 or vfb[_VFB_X + 2] != 0.0:
-                    X_WC = RigidTransform(
-                        RotationMatrix(np.reshape(vfb[_VFB_X : _VFB_X + 9], (3, 3))),
-                        vfb[_VFB_X + 9 : _VFB_F],
-                    )
                 w = np.asarray(vfb[3:6], dtype=float)
                 angle = float(np.linalg.norm(w))
                 R = (
