@@ -22,8 +22,8 @@ from drake_kitting.config.faults import (
 from drake_kitting.config.part import load_part
 from drake_kitting.config.scenario import PartPlacement, pose6
 from drake_kitting.robot import hand_geometry as hg
+from drake_kitting.station.vision import CAMERA_FEATURES_SIZE
 
-_CAMERA_FEATURES_SIZE = 5  # [valid, du, dv, dyaw, yaw_valid] (station/vision.py)
 _EPS_T = 1e-9
 
 
@@ -138,7 +138,7 @@ class FaultInjector(LeafSystem):
                 {state, self.input_port_ticket(self._image_in.get_index())},
             )
         if camera_features:
-            f_in = self.DeclareVectorInputPort("camera_features_in", _CAMERA_FEATURES_SIZE)
+            f_in = self.DeclareVectorInputPort("camera_features_in", CAMERA_FEATURES_SIZE)
             vector_out("camera_features", f_in, self._calc_features)
 
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
