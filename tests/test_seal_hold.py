@@ -12,6 +12,7 @@ from drake_kitting.config.scenario import load_scenario
 from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
 from drake_kitting.kitting.trial import TrialSpec, build_trial, run_trial
 from drake_kitting.paths import ROOT
+from drake_kitting.robot import hand_geometry as hg
 from drake_kitting.station.build import make_station
 
 FRICTION_ONLY = ROOT / "scenarios" / "friction_only.yaml"
@@ -164,3 +165,56 @@ def test_a_holding_cup_has_a_frictionless_lip_and_its_links_alone_hold():
     fought, _, _ = _lip_shear_in_transfer(default, time_limit=2.2)
     assert fought["holds"] == 1 and fought["mu"] == friction.dynamic_friction()
     assert fought["shear"] > 3.0, fought  # 7.6 N measured
+
+
+def _pinch_run(scenario, part: str, time_limit: float, pads=(0, 2)) -> tuple[np.ndarray, set]:
+    """(the grasp point's move from the lift's start to the end of the transfer to the mark,
+    relative to the midpoint of ``pads``' lip centres, in the first pad's lip frame [m, 3];
+    every pad that held during the trial) for ``part``'s pinch."""
+    spec = TrialSpec(
+        part=part,
+        pick_error=list(PICK_ERROR_2),
+        place_error=list(PLACE_ERROR_2),
+        scenario=scenario,
+        time_limit=time_limit,
+    )
+    trial = build_trial(spec)
+    plant, station = trial.station.plant, trial.station
+    lips = [plant.GetFrameByName(f"{hg.cup_names()[k]}_lip") for k in pads]
+    X_PG = grasp_pose_in_part(trial.part)
+    names = trial.controller.task.phase_names
+    seen: dict[str, np.ndarray] = {}
+    held: set = set()
+
+    def monitor(root):
+        if station.seal_hold is not None:  # None without the hold (friction only)
+            held.update(station.seal_hold.holds)
+        phase = names[int(trial.controller.output("phase_id", root)[0])]
+        if phase.startswith(("lift_pinch", "approach_guide_mark")):
+            pc = plant.GetMyContextFromRoot(root)
+            X_WL = [lip.CalcPoseInWorld(pc) for lip in lips]
+            mid = 0.5 * (X_WL[0].translation() + X_WL[1].translation())
+            p_WG = (station.part_pose(root) @ X_PG).translation()
+            p = X_WL[0].rotation().inverse().multiply(p_WG - mid)
+            seen.setdefault("first", p.copy())
+            seen["last"] = p.copy()
+        return EventStatus.DidNothing()
+
+    station.attach(trial.simulator, monitor)
+    run_trial(spec, trial=trial)
+    return seen["last"] - seen["first"], held
+
+
+@pytest.mark.slow
+def test_a_2_pad_pinch_holds_its_part_and_a_3_finger_pinch_does_not():
+    """Two facing pads pressing a part with their valves shut hold it as a sealed lip does: the
+    peg's slide along its pads in the transfer (the 1 ms step's drift) is gone. What is left is
+    across the lips (the pads' squeeze shared unevenly), not along them. The three pads of a
+    3-finger pinch never hold (their links fought over the fingers' motion)."""
+    moved, held = _pinch_run(load_scenario(), "plastic_peg", 2.6)
+    free_moved, free_held = _pinch_run(load_scenario(FRICTION_ONLY), "plastic_peg", 2.6)
+    assert not free_held and held == {0, 2}
+    assert float(np.linalg.norm(free_moved[:2])) > 0.4e-3
+    assert float(np.linalg.norm(moved[:2])) < 0.15e-3
+    _, pcb_held = _pinch_run(load_scenario(), "pcb", 4.0)
+    assert not pcb_held

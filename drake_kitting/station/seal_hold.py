@@ -37,6 +37,13 @@ slip below (:meth:`SealHoldApplier._sync_friction`; an option, not the default).
 * *free* when the valve shuts, the seal opens (factor < 1) or the vacuum falls below the
   threshold: the links are deactivated and contact friction alone acts, as before the hold.
 
+A pad with its valve shut holds too, in a **2-pad pinch** only: when exactly two such pads
+press one part (each with at least ``GRIP_FREE_FORCE``), facing each other on one line, each
+holds once it presses with ``GRIP_HOLD_FORCE`` and is freed below ``GRIP_FREE_FORCE`` or when
+the pair is no longer one (a third pad pressing), its links as stiff as a seal's, its slip as a
+seal's with the squeeze as N. With three pressing pads (the 3-finger pinch) no pad
+holds: their links fought over the fingers' relative motion (``GRIP_OPPOSED_DEG``).
+
 On by default since session 15 (``hold_stiffness`` 0 turns it off:
 ``scenarios/friction_only.yaml``, the world before it). A deviation: the paper's world has no
 simulator, and this is our model of a suction pad's lip, not the paper's. Drake gives no system
@@ -64,6 +71,22 @@ from drake_kitting.robot import hand_geometry as hg
 LINK = 0.01
 #: The hold begins once the cup's vacuum reaches this fraction of the supply's.
 HOLD_PRESSURE = 0.9
+#: A pad pressed on a part with its valve shut (a pinch) holds it once the contact's normal
+#: force reaches this [N], and lets go below :data:`GRIP_FREE_FORCE` (the fingers opening).
+GRIP_HOLD_FORCE = 0.5
+GRIP_FREE_FORCE = 0.2
+#: A pad counts as possibly pressing (its contacts are read) from this push-in [m].
+GRIP_PUSH = 1e-4
+#: Only a 2-pad pinch holds: exactly two pads press the part (each with at least
+#: :data:`GRIP_FREE_FORCE`), facing each other (their axes within this angle of opposite; the
+#: fingers' flex tilts them, 28° on a 54 mm part, 62° for a 3-finger pinch's fingers 1 and 3)
+#: on one line (their lip centres within :data:`GRIP_OFFSET` of each other across their mean
+#: axis). With three pressing pads (the 3-finger pinch) the pads' links fought over the fingers'
+#: relative motion (docs/design_notes.md, "Tried, not kept: a grip hold"): no links at all; the
+#: line keeps two of a 3-finger pinch's pads (finger 3 and 1 or 2, 26 mm apart across) from
+#: holding while the third closes or opens.
+GRIP_OPPOSED_DEG = 45.0
+GRIP_OFFSET = 0.010
 #: A link's stiffness [N/m] before the applier has set it (negligible: 1 µN at 1 m).
 IDLE_STIFFNESS = 1e-6
 #: Links per cup and part: three lip points, two links each, along the lip's x and y (the
@@ -165,6 +188,8 @@ class SealHoldApplier:
         self._inspector = inspector
         #: Body index of each cup's and part's collision geometry (the contact results name
         #: geometries; looked up once, not per contact per step).
+        self._push = [plant.GetJointByName(f"{nm}_push", hand) for nm in names]
+        self._part_indices = {int(b) for _, b in constraints}
         self._body_of_geometry = {
             g: body.index()
             for body in [*self._cups, *(plant.get_body(BodyIndex(b)) for _, b in constraints)]
@@ -303,6 +328,67 @@ class SealHoldApplier:
             float(np.hypot(f[0], f[1])) > self._config.hold_friction * self._mu_of(k, body) * normal
         )
 
+    def _pad_normals(self, pc, cups) -> dict:
+        """{cup k: (part body, normal force [N])}: for each of ``cups``, the part it presses on
+        hardest and the contact's force along the cup's axis (a pinch's squeeze)."""
+        plant = self._plant
+        results = plant.get_contact_results_output_port().Eval(pc)
+        body_of = self._body_of_geometry
+        cup_of = {self._cups[k].index(): k for k in cups}
+        parts = self._part_indices
+        forces: dict = {}
+        for i in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(i)
+            surface = info.contact_surface()
+            a, b = body_of.get(surface.id_M()), body_of.get(surface.id_N())
+            if a in cup_of and b is not None and int(b) in parts:
+                k, body, f = cup_of[a], int(b), info.F_Ac_W().translational()
+            elif b in cup_of and a is not None and int(a) in parts:
+                k, body, f = cup_of[b], int(a), info.F_Ac_W().translational()
+            else:
+                continue
+            z = (plant.EvalBodyPoseInWorld(pc, self._cups[k]) @ self._X_CL[k]).rotation().col(2)
+            key = (k, body)
+            forces[key] = forces.get(key, 0.0) + abs(float(np.dot(f, z)))
+        best: dict = {}
+        for (k, body), n in forces.items():
+            if n > best.get(k, (None, -1.0))[1]:
+                best[k] = (body, n)
+        return best
+
+    def _two_pad_pinch(self, pc, normals: dict) -> dict:
+        """The entries of ``normals`` (:meth:`_pad_normals`) of pads in a 2-pad pinch: per part,
+        the pads pressing it with at least :data:`GRIP_FREE_FORCE`, kept if exactly two, facing
+        each other on one line (:data:`GRIP_OPPOSED_DEG`, :data:`GRIP_OFFSET`); none else."""
+        by_part: dict = {}
+        for k, (body, normal) in normals.items():
+            if normal >= GRIP_FREE_FORCE:
+                by_part.setdefault(body, []).append(k)
+        kept = {}
+        for pads in by_part.values():
+            if len(pads) != 2:
+                continue
+            (za, pa), (zb, pb) = (self._lip_axis(pc, k) for k in pads)
+            # Across their mean axis: the flexed fingers tilt the two axes alike.
+            u = (za - zb) / max(float(np.linalg.norm(za - zb)), 1e-9)
+            d = pb - pa
+            across = d - float(np.dot(d, u)) * u
+            if (
+                float(np.dot(za, zb)) <= -np.cos(np.radians(GRIP_OPPOSED_DEG))
+                and float(np.linalg.norm(across)) <= GRIP_OFFSET
+            ):
+                kept.update({k: normals[k] for k in pads})
+        return kept
+
+    def _lip_axis(self, pc, k: int):
+        """(cup k's lip axis z, its lip centre), in the world."""
+        X = self._plant.EvalBodyPoseInWorld(pc, self._cups[k]) @ self._X_CL[k]
+        return X.rotation().col(2), X.translation()
+
+    def _pushed(self, root_context, k: int) -> bool:
+        pc = self._plant.GetMyContextFromRoot(root_context)
+        return self._push[k].GetOnePosition(pc) >= GRIP_PUSH
+
     def _mu_of(self, k: int, body: int) -> float:
         key = (k, body)
         if key not in self._mu:
@@ -317,15 +403,20 @@ class SealHoldApplier:
         x = sc.get_discrete_state_vector().value()
         command = self._suction.GetInputPort("suction_command").Eval(sc)
         pc = None
+        # Pads whose valve is shut: a 2-pad pinch may hold with them.
+        grip = {}
+        shut = [k for k in range(n) if command[k] <= 0.5]
+        if any(k in self.holds or self._pushed(root_context, k) for k in shut):
+            pc = self._plant.GetMyMutableContextFromRoot(root_context)
+            grip = self._two_pad_pinch(pc, self._pad_normals(pc, shut))
         for k in range(n):
-            body = int(x[2 * n + k])
-            pressure = x[k]
-            want = (
-                command[k] > 0.5
-                and body >= 0
-                and x[n + k] >= 1.0
-                and pressure >= HOLD_PRESSURE * c.vacuum_kpa
-            )
+            if command[k] > 0.5:
+                body = int(x[2 * n + k])
+                want = body >= 0 and x[n + k] >= 1.0 and x[k] >= HOLD_PRESSURE * c.vacuum_kpa
+            else:
+                body, normal = grip.get(k, (-1, 0.0))
+                limit = GRIP_FREE_FORCE if self.holds.get(k) == body else GRIP_HOLD_FORCE
+                want = body >= 0 and normal >= limit
             held = self.holds.get(k)
             if held is None and not want:
                 continue
