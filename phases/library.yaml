@@ -343,7 +343,9 @@ phases:
     # Straight above in world: a tilt in the given place pose must not move the stand-off
     # sideways (docs/design_notes.md).
     offset_frame: world
-    offset: [0, 0, 0.008, 0, 0, 0]
+    # 5 mm: above the seat's height error at the given poses' worst (Monte Carlo z 3 mm plus
+    # a 1.5 deg tilt over the fixture, 1.3 mm), the rest descended at the light press's speed.
+    offset: [0, 0, 0.005, 0, 0, 0]
     tool_point: finger_3_cup_small
     K_xa: [15, 15, 15, 10, 10, 10]
     a_max: 4.0
@@ -359,10 +361,12 @@ phases:
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.08, 180, 0, 0]
     tool_point: finger_3_cup_small
-    r_d: [0, 0, -0.1, 0, 0, 0]
+    # A light press (f = r_d / K_fh, f_hnd the six pads' mean: 0.4 N on the small cup), met at
+    # 40 mm/s: pressed at 1 N (r_d 0.1), a 1.5-3 g part was snapped 2-14 deg aside by the pad's
+    # springs as the cup let go (docs/design_notes.md, session 18). K_fh no higher: at 1.0 the
+    # press loop rings (the pads' 2 ms latency).
+    r_d: [0, 0, -0.04, 0, 0, 0]
     K_xa: [12, 12, 0, 8, 8, 8]
-    # A light press (f = r_d / K_fh): pressed harder, the off-centre part rests tilted under the
-    # cup and slides as it flattens when let go (docs/design_notes.md).
     K_fh: [0, 0, 0.6, 0, 0, 0]
     f_hnd_tare: true
     suction: [finger_3_cup_small]
