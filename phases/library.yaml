@@ -223,6 +223,10 @@ phases:
     # 70 mm, not the large parts' 100: a small blob's yaw jitters half as much (the cup's lip
     # stays 44 mm above the part).
     offset: [0, 0, -0.07, 0, 0, -15]
+    # Looking straight down, as the part was taught: the given pick's tilt (1.5 deg) slanted the
+    # view of a 10 mm tall box enough to read its yaw 0.7-1 deg off (docs/design_notes.md,
+    # session 18). The pick by view then follows the camera, not the given tilt.
+    level: true
     tool_point: camera
     q_d: [0, -2.0944, 0, -2.0944, 0, -1.5708]
     K_xa: [15, 15, 15, 10, 10, 10]
