@@ -532,10 +532,22 @@ phases:
     description: from the side wall, push along it (-y of the seat) into the guide's corner
       until the part stops, its x held
     # x held on the wall (r_d x 5 mm/s into it at K_xa 10: 0.5 mm); 2 mm lower again, z yielding
-    # to the seat's bottom, so the release neither flings nor drops it (docs/design_notes.md).
+    # to the seat's bottom (z-z 0.15: 15 mm of rise per unit of f_hnd z), so the release neither
+    # flings nor drops it. At z-z 0.2 the hand rose 11 mm as the wall rolled a part on standoffs
+    # (f_hnd z 0.5) and the part climbed the wall; at 0.1 the PCB is pressed down and flung
+    # 0.8 mm as the fingers open (docs/design_notes.md, session 18).
     r_d: [-0.005, -0.05, 0, 0, 0, 0]
     K_xa: [10, 0, 10, 8, 8, 8]
-    K_fh: [0, 0.25, 0.2, 0, 0, 0]
+    # Row y: y-y 0.25 (the push ends by the arm's creep at the wall), y-z 0.1: the brake of
+    # slide_along_guide_side_over_floor_pinch_3 (the wall rolls the part about the pinch axis,
+    # which the pads do not sense; the roll lifts its centre and reads as f_hnd z).
+    K_fh:
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0.25, 0.1, 0, 0, 0]
+      - [0, 0, 0.15, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
+      - [0, 0, 0, 0, 0, 0]
     # 30 mm/s ends the push at the y wall (the pads slip there and the arm creeps on); 0.1 s
     # there squares the part on the wall, a yaw the camera does not see (docs/design_notes.md).
     eps_arm: 0.03
