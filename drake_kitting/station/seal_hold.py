@@ -186,10 +186,12 @@ class SealHoldApplier:
         self.slips = 0
         self._mu = {}
         self._inspector = inspector
-        #: Body index of each cup's and part's collision geometry (the contact results name
-        #: geometries; looked up once, not per contact per step).
+        #: Each cup's push joint (a shut pad is read for a pinch only once pushed in) and the
+        #: parts' body indices.
         self._push = [plant.GetJointByName(f"{nm}_push", hand) for nm in names]
         self._part_indices = {int(b) for _, b in constraints}
+        #: Body index of each cup's and part's collision geometry (the contact results name
+        #: geometries; looked up once, not per contact per step).
         self._body_of_geometry = {
             g: body.index()
             for body in [*self._cups, *(plant.get_body(BodyIndex(b)) for _, b in constraints)]
@@ -385,8 +387,7 @@ class SealHoldApplier:
         X = self._plant.EvalBodyPoseInWorld(pc, self._cups[k]) @ self._X_CL[k]
         return X.rotation().col(2), X.translation()
 
-    def _pushed(self, root_context, k: int) -> bool:
-        pc = self._plant.GetMyContextFromRoot(root_context)
+    def _pushed(self, pc, k: int) -> bool:
         return self._push[k].GetOnePosition(pc) >= GRIP_PUSH
 
     def _mu_of(self, k: int, body: int) -> float:
@@ -406,9 +407,11 @@ class SealHoldApplier:
         # Pads whose valve is shut: a 2-pad pinch may hold with them.
         grip = {}
         shut = [k for k in range(n) if command[k] <= 0.5]
-        if any(k in self.holds or self._pushed(root_context, k) for k in shut):
-            pc = self._plant.GetMyMutableContextFromRoot(root_context)
-            grip = self._two_pad_pinch(pc, self._pad_normals(pc, shut))
+        if shut:
+            plant_context = self._plant.GetMyContextFromRoot(root_context)
+            if any(k in self.holds or self._pushed(plant_context, k) for k in shut):
+                pc = self._plant.GetMyMutableContextFromRoot(root_context)
+                grip = self._two_pad_pinch(pc, self._pad_normals(pc, shut))
         for k in range(n):
             if command[k] > 0.5:
                 body = int(x[2 * n + k])
