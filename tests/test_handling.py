@@ -82,6 +82,31 @@ def test_the_acceleration_rule_bounds_the_mounts_tilt_and_the_cups_torsion():
     assert hold_acceleration(5.0, 0.04, 0.015, 0.3, 1) == A_MIN
 
 
+def test_the_acceleration_rule_keeps_the_seal_from_peeling():
+    """The peel bound: weight plus the rule's acceleration load the small cup's seal with at
+    most η F r; a part whose weight alone is past η F r gets the floor."""
+    from drake_kitting.controller.handling import A_MIN, RULES, hold_acceleration
+
+    seal = hg.CUP_HOLD_FORCE[1] * hg.CUP_RADIUS[1]
+    m, d, h = 0.018, 0.009, 0.003  # m g d = 0.39 F r, as a generated part's
+    a = hold_acceleration(m, h, d, 0.8, cup=1)
+    assert m * GRAVITY * d + m * a * (d + h) == pytest.approx(RULES.peel_ratio * seal)
+    assert a < hold_acceleration(m, h, d, 0.8, cup=1, rules=RULES.__class__(peel_ratio=1.0))
+    assert hold_acceleration(0.02, 0.003, 0.015, 0.8, cup=1) == A_MIN  # 0.72 F r by weight
+
+
+def test_the_part_family_draws_no_part_its_cup_cannot_carry(tmp_path):
+    """The generator's peel bound: m g d ≤ SEAL_PEEL_LIMIT F r for every small-suction part."""
+    from drake_kitting.kitting.part_family import generate_family, peel_offset_mm
+
+    assert peel_offset_mm("small_suction", 20.0) < 12.0 < peel_offset_mm("small_suction", 10.0)
+    seal = hg.CUP_HOLD_FORCE[1] * hg.CUP_RADIUS[1]
+    for f in generate_family("small_suction", 50, 15000, tmp_path):  # 2 were past it
+        part = load_part(f)
+        d = math.hypot(*(part.grasp_point[i] - part.com[i] for i in (0, 1)))
+        assert part.mass * GRAVITY * d <= hg.SEAL_PEEL_LIMIT * seal * 1.001
+
+
 def test_with_hold_acceleration_caps_the_suction_holding_phases_only():
     task = load_task(paths.task_file("large_suction"))
     capped = dict(task.with_hold_acceleration(3.0).phases)
@@ -91,6 +116,9 @@ def test_with_hold_acceleration_caps_the_suction_holding_phases_only():
             assert c == p
             continue
         assert c.a_max == (3.0 if p.a_max <= 0 else min(p.a_max, 3.0))
+        # Its ramp passes twice ε_arm before it may end: a slow ramp is not "at rest".
+        assert c.min_duration >= max(p.min_duration, 2.0 * p.eps_arm / c.a_max) - 1e-12
+        assert c.a_max * c.min_duration >= 2.0 * c.eps_arm - 1e-12
         if any(p.r_d):
             assert c.d_max == p.d_max  # a force-driven phase brakes on its own terms
         else:

@@ -54,6 +54,9 @@ class HandlingRules:
     max_scale: float = num(4.0, min=1.0)
     #: The acceleration rule's design tilt of a cup's mount [rad].
     design_tilt: float = num(0.1, positive=True, max=0.35)
+    #: The acceleration rule's peel bound: the moment a held part may put on a cup's seal, as a
+    #: fraction of what the seal holds (its pull times its radius).
+    peel_ratio: float = num(0.7, positive=True, max=1.0)
     #: The acceleration rule's limits [m/s²].
     a_min: float = num(1.0, positive=True)
     a_max: float = num(30.0, positive=True)

@@ -59,6 +59,9 @@ CAMERA_FEATURES = ("mark", "part")
 OFFSET_FRAMES = ("reference", "part", "world")
 R_D_FRAMES = ("world", "target", "pick", "place")
 FINISH_RULES = ("both", "arm", "hand", "either")
+#: A held phase's speed ramp must reach this multiple of its ε_arm before the phase may end
+#: (``Task.with_hold_acceleration``): the measured |v_arm| lags the ramp.
+RAMP_REST_MARGIN = 2.0
 TOOL_POINTS = ("palm", "camera", "pinch_centre", *hg.cup_names())
 
 #: Fields holding a 6x6 gain (scalar / diagonal / full matrix accepted).
@@ -347,22 +350,26 @@ class Task:
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no
         ``r_d`` drives them, their ``d_max`` (its braking) at most ``a`` (0, "none", counts as
-        more). ``controller/handling.py``'s acceleration rule gives ``a`` from the part's data."""
+        more). ``controller/handling.py``'s acceleration rule gives ``a`` from the part's data.
+
+        A slower ramp keeps the arm below ε_arm for longer at the phase's start, which the goal
+        judgement would read as "at rest": such a phase's ``min_duration`` is raised to the
+        time its ramp takes to reach :data:`RAMP_REST_MARGIN` ε_arm (a 1.4 m/s² transfer ended
+        at its first tick at 28 mm/s, its ε_arm being 50 mm/s: docs/design_notes.md)."""
 
         def cap(v):
             return a if v <= 0.0 else min(v, a)
 
-        phases = [
-            (
-                n,
-                dataclasses.replace(
-                    p, a_max=cap(p.a_max), d_max=p.d_max if any(p.r_d) else cap(p.d_max)
-                ),
+        def held(p):
+            a_max = cap(p.a_max)
+            return dataclasses.replace(
+                p,
+                a_max=a_max,
+                d_max=p.d_max if any(p.r_d) else cap(p.d_max),
+                min_duration=max(p.min_duration, RAMP_REST_MARGIN * p.eps_arm / a_max),
             )
-            if p.hold_vacuum
-            else (n, p)
-            for n, p in self.phases
-        ]
+
+        phases = [(n, held(p)) if p.hold_vacuum else (n, p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
 

@@ -53,10 +53,21 @@ limit ramps up and brakes no harder than
 
     a_hold = min(k_tilt θ_d / (m h),  μ F r / (SF m d))
 
-(θ_d a design tilt of the mount, well inside its range), clipped to [A_MIN, A_MAX], and no
-harder than the phase's own ``a_max`` / ``d_max``. Measured on a generated 137 g box held 10 mm
-off its centre of mass (docs/design_notes.md): moved at the transfer's full rate it swung 14°
-and turned 22° in the cup; ramped at 6 m/s² it was seated within 0.5 mm.
+(θ_d a design tilt of the mount, well inside its range), and no harder than the seal can
+carry the part's weight and inertia without peeling: the moment on the lip, m g d from the
+weight plus at most m a (d + h) from an acceleration (a lift adds to g along d, a transfer acts
+at h), must stay below a fraction η (``peel_ratio``) of the seal's moment F r, so
+
+    a_peel = (η F r − m g d) / (m (d + h)).
+
+The lot is clipped to [A_MIN, A_MAX], and no harder than the phase's own ``a_max`` /
+``d_max``. Measured on a generated 137 g box held 10 mm off its centre of mass
+(docs/design_notes.md): moved at the transfer's full rate it swung 14° and turned 22° in the
+cup; ramped at 6 m/s² it was seated within 0.5 mm. The peel bound, on the small cup (F r =
+4.1 mN m): parts whose weight and transfer loaded the seal with 0.74 and 0.76 F r held, with
+0.77 and 0.84 F r they peeled off (docs/design_notes.md, session 19), so η = 0.7. A part whose
+weight alone loads it beyond ``hand_geometry.SEAL_PEEL_LIMIT`` F r peels however slowly it is
+moved: the part family does not draw one.
 """
 
 from __future__ import annotations
@@ -133,8 +144,11 @@ def hold_acceleration(
     if com_below_lip > 0.0:
         limits.append(hg.TILT_STIFFNESS * rules.design_tilt / (mass * com_below_lip))
     if com_offset > 0.0:
-        torsion = pad_part_friction(mu_part) * hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]
+        seal = hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]  # F r
+        torsion = pad_part_friction(mu_part) * seal
         limits.append(torsion / (rules.safety_factor * mass * com_offset))
+        spare = rules.peel_ratio * seal - mass * GRAVITY * com_offset
+        limits.append(spare / (mass * (com_offset + max(com_below_lip, 0.0))))
     return max(rules.a_min, min(limits))
 
 

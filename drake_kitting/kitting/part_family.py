@@ -48,7 +48,7 @@ from drake_kitting import paths
 from drake_kitting.config.part import GRASP_WIDTH_RANGE, load_part
 from drake_kitting.config.phases import load_task
 from drake_kitting.config.scenario import CameraConfig
-from drake_kitting.controller.handling import pad_part_friction, squeeze_scale
+from drake_kitting.controller.handling import GRAVITY, pad_part_friction, squeeze_scale
 from drake_kitting.robot import hand_geometry as hg
 
 METHODS = ("large_suction", "small_suction", "pinch_2", "pinch_3")
@@ -148,6 +148,16 @@ BELT_RGB = (92, 112, 97)
 COMPONENT_COLOURS = ((0.06, 0.06, 0.07), (0.75, 0.75, 0.78))
 STANDOFF_COLOUR = (0.92, 0.92, 0.88)
 
+
+def peel_offset_mm(method: str, mass_g: float) -> float:
+    """The largest grasp offset from the centre of mass [mm] at which the method's cup carries a
+    part of ``mass_g`` without peeling: m g d ≤ ``SEAL_PEEL_LIMIT`` F r (the envelope's
+    "narrowed")."""
+    cup = 0 if method == "large_suction" else 1
+    moment = hg.SEAL_PEEL_LIMIT * hg.CUP_HOLD_FORCE[cup] * hg.CUP_RADIUS[cup]
+    return 1e3 * moment / (1e-3 * mass_g * GRAVITY)
+
+
 # --- the envelope -------------------------------------------------------------------------
 
 #: The declared envelope per grasp method: the ranges the generator draws from ([lo, hi], mm,
@@ -216,6 +226,17 @@ ENVELOPE: dict[str, dict] = {
                 "drawn": "8–20 mm (cylinders Ø8–20 mm)",
                 "why": "the Ø6 mm small cup (SMC ZP06) with 1 mm to every edge of its face "
                 "needs a face 8 mm wide: a 5 mm wide part cannot take it",
+            },
+            {
+                "what": "grasp offset of heavy parts",
+                "asked": "up to 12 mm off the centre of mass, 1–20 g",
+                "drawn": "up to 12 mm, and m g d ≤ "
+                f"{hg.SEAL_PEEL_LIMIT:g} F r (F r the cup's seal moment): "
+                f"≤ {peel_offset_mm('small_suction', 20.0):.1f} mm at 20 g",
+                "why": "the Ø6 mm cup's seal holds a moment of F r = 4.1 mN m; the three parts of "
+                "seeds 3, 13000 and 15000 loading it with 0.47–0.55 of that by weight peeled "
+                "off in the transfer, one even moved at 1.4 m/s²; of the 89 at or below 0.40, "
+                "none did",
             },
             {
                 "what": "suction spot on a box with a step",
@@ -701,7 +722,7 @@ def _suction_part(rng, method: str, mass_g: float, colour) -> dict:
     env = ENVELOPE[method]
     large = method == "large_suction"
     margin = env["edge_margin_mm"]
-    max_off = env["com_offset_mm"][1]
+    max_off = min(env["com_offset_mm"][1], peel_offset_mm(method, mass_g))
     shape = env["shapes"][rng.integers(len(env["shapes"]))]
     (x_lo, x_hi), (y_lo, y_hi) = env["footprint_x_mm"], env["footprint_y_mm"]
     h_lo, h_hi = env["height_mm"]
@@ -1197,9 +1218,15 @@ def envelope_table() -> str:
             offset = f"≤ {env['com_offset_mm'][1]:g} (horizontal)"
         else:
             shapes += "; solid or hollow" if env["hollow"] else ""
+            peel = peel_offset_mm(method, env["mass_g"][1])
             offset = (
                 f"≤ {env['com_offset_mm'][1]:g} (horizontal; the spot ≥ "
-                f"{env['edge_margin_mm']:g} inside its face's edges)"
+                f"{env['edge_margin_mm']:g} inside its face's edges"
+                + (
+                    f"; m g d ≤ {hg.SEAL_PEEL_LIMIT:g} F r: ≤ {peel:.1f} at {env['mass_g'][1]:g} g)"
+                    if peel < env["com_offset_mm"][1]
+                    else ")"
+                )
             )
         foot = f"{_range(env['footprint_x_mm'])} × {_range(env['footprint_y_mm'])}"
         rows.append(

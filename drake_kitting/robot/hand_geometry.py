@@ -73,6 +73,10 @@ CUP_RADIUS = (0.010, 0.003)
 #: What each cup holds at the supply's 60 kPa of vacuum over 80 % of its area [N] (the
 #: station simulates its own vacuum and area, ``scenarios/*.yaml`` ``suction``).
 CUP_HOLD_FORCE = tuple(60e3 * 0.8 * math.pi * r**2 for r in CUP_RADIUS)
+#: The most a held part's weight may load a cup's seal off its axis, m g d, as a fraction of the
+#: seal's moment F r: measured on the small cup, the parts at 0.47–0.55 peeled off (one even
+#: moved at 1.4 m/s²), none at or below 0.40 did (docs/part_family.md, session 19).
+SEAL_PEEL_LIMIT = 0.40
 #: Height of the cup body from the finger's inner face to the lip, at zero push-in.
 CUP_HEIGHT = (0.012, 0.012)
 CUP_NAMES = ("large", "small")
