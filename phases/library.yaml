@@ -767,7 +767,9 @@ phases:
     mark_offset: [0, 0, 0.13, 180, 0, -90]
     offset_frame: world
     offset: [0, 0, 0.0005, 0, 0, 90]
-    K_xa: [12, 12, 12, 8, 8, 8]
+    # z converged faster than x-y (12 took 0.39 s to settle within ε_arm): seed 13000's cycle
+    # p95 4.08 → 4.00 s, the same error (docs/design_notes.md, session 19).
+    K_xa: [12, 12, 20, 8, 8, 8]
     k_fd: 0
     k_ff: 0
     v_max: 0.1
