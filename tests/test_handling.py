@@ -280,3 +280,94 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
     changed = [n for (n, p), (_, q) in pairs if p.r_d != q.r_d]
     assert changed == [slide]
     assert not round_footprint(load_part("resin_case_10cm"))
+
+
+# --- the push rule ----------------------------------------------------------------------------
+
+
+def test_the_push_rule_balances_the_tipping_moment_about_the_walls_edge():
+    from drake_kitting.controller.handling import (
+        PUSH_MAX_SCALE,
+        PUSH_TIP_FORCE,
+        corner_push_scale,
+        tip_force,
+    )
+
+    # 80 g, its centre of mass 22 mm from the wall, pushed 30 mm up over a 6 mm wall.
+    f = tip_force(0.08, 0.022, 0.030, 0.006)
+    assert f * (0.030 - 0.006) == pytest.approx(0.08 * GRAVITY * 0.022)
+    s = corner_push_scale(0.08, 0.022, 0.030, 0.006)
+    assert 1.0 < s < PUSH_MAX_SCALE
+    assert s == pytest.approx(PUSH_TIP_FORCE / f)  # its push stops at f / F_ref of the library's
+    # Heavier, wider or pushed lower: a lighter scale, never below the library's gain.
+    assert corner_push_scale(0.1, 0.022, 0.030, 0.006) < s
+    assert corner_push_scale(0.08, 0.03, 0.030, 0.006) < s
+    assert corner_push_scale(0.08, 0.022, 0.020, 0.006) < s
+    assert corner_push_scale(0.3, 0.03, 0.02, 0.006) == 1.0
+    # A push at or below the wall's top cannot tip the part over it; a feather is clipped.
+    assert corner_push_scale(0.01, 0.01, 0.005, 0.006) == 1.0
+    assert corner_push_scale(0.005, 0.01, 0.04, 0.006) == PUSH_MAX_SCALE
+
+
+def _box_part(tmp_path, name: str, mass: float, size: float, shape: str = "box"):
+    """The 10 cm case's file as a ``size`` wide, 30 mm tall box (or upright cylinder) of
+    ``mass`` [kg], its centre of mass at its middle."""
+    text = (paths.PARTS_DIR / "resin_case_10cm.yaml").read_text()
+    text = text.replace("name: resin_case_10cm", f"name: {name}")
+    text = text.replace("mass: 0.10", f"mass: {mass}")
+    text = text.replace("com: [0.0, 0.0, 0.0199]", "com: [0.0, 0.0, 0.015]")
+    if shape == "box":
+        text = text.replace("size: [0.100, 0.060, 0.030]", f"size: [{size}, {size}, 0.030]")
+    else:
+        text = text.replace("shape: box", "shape: cylinder")
+        text = text.replace("size: [0.100, 0.060, 0.030]", f"size: [{size / 2}, 0.030]")
+    f = tmp_path / f"{name}.yaml"
+    f.write_text(text)
+    return f
+
+
+def test_the_push_rule_stiffens_only_the_firm_push_of_parts_that_tip(tmp_path):
+    """A part that tips over the wall's edge below F_ref gets the slide's firm axis (y, towards
+    the first wall) stopped sooner, its r_d and the other axes unchanged, and nothing else in its
+    task changes; a heavy part and a round one keep the library's slide."""
+    from drake_kitting.controller.handling import PUSH_MAX_SCALE, PUSH_TIP_FORCE, tip_force
+    from drake_kitting.kitting.trial import (
+        TrialSpec,
+        corner_push_scale_for,
+        resolve,
+        round_footprint,
+    )
+    from drake_kitting.station.fixture import guide_wall_height
+
+    slide = "slide_into_guide_corner_large_cup"
+    task = load_task(paths.task_file("large_suction"))
+    assert task.corner_push_axis() == (1, -1.0)
+    h_w = guide_wall_height()
+    # The 10 cm case (100 g, 30 mm from its centre to its -y face, sucked on its top), which
+    # the slide was tuned on, keeps the library's push; F_ref is just below its tipping force.
+    case = load_part("resin_case_10cm")
+    assert corner_push_scale_for(case, task) == 1.0
+    assert 0.95 < tip_force(0.10, 0.030, 0.030, h_w) / PUSH_TIP_FORCE < 1.05
+    # A 45 mm wide box of 60 g, and of 400 g (which tips above F_ref).
+    light = _box_part(tmp_path, "light_box", 0.06, 0.045)
+    s = corner_push_scale_for(load_part(light), task)
+    assert 1.0 < s < PUSH_MAX_SCALE
+    assert s == pytest.approx(PUSH_TIP_FORCE / tip_force(0.06, 0.0225, 0.030, h_w))
+    heavy = _box_part(tmp_path, "heavy_box", 0.40, 0.045)
+    assert corner_push_scale_for(load_part(heavy), task) == 1.0
+    light_task = resolve(TrialSpec(part=str(light))).task
+    heavy_task = resolve(TrialSpec(part=str(heavy))).task
+    lib, got = dict(task.phases)[slide], dict(light_task.phases)[slide]
+    assert dict(heavy_task.phases)[slide].K_fh == lib.K_fh
+    assert got.K_fh[1] == pytest.approx([s * k for k in lib.K_fh[1]])
+    assert got.K_fh[0] == lib.K_fh[0] and got.K_fh[2:] == lib.K_fh[2:]
+    assert got.r_d == lib.r_d
+    stop, stop_lib = abs(got.r_d[1]) / got.K_fh[1][1], abs(lib.r_d[1]) / lib.K_fh[1][1]
+    assert stop == pytest.approx(stop_lib / s)
+    pairs = zip(light_task.phases, heavy_task.phases, strict=True)
+    changed = [n for (n, p), (_, q) in pairs if p.K_fh != q.K_fh]
+    assert changed == [slide]
+    # The light box as an upright cylinder: pushed along the diagonal, both axes alike.
+    cylinder = load_part(_box_part(tmp_path, "light_cylinder", 0.06, 0.045, "cylinder"))
+    assert round_footprint(cylinder)
+    assert corner_push_scale_for(cylinder, task) == 1.0

@@ -60,6 +60,11 @@ class HandlingRules:
     #: The acceleration rule's limits [m/s²].
     a_min: float = num(1.0, positive=True)
     a_max: float = num(30.0, positive=True)
+    #: The push rule's design tipping force [N]: just below the push over the guide wall's edge
+    #: that tips the part the library's slide was tuned on (the 10 cm case, 1.23 N).
+    push_tip_force: float = num(1.2, positive=True)
+    #: The push rule's largest multiple of the slide's firm-axis force gain (a steady loop).
+    push_max_scale: float = num(2.5, min=1.0)
 
 
 @dataclass

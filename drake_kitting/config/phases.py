@@ -346,6 +346,39 @@ class Task:
         ]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def corner_push_axis(self) -> tuple[int, float] | None:
+        """(i, sign): the firm push of the task's suction slide into the guide's corner (the
+        first ``hold_vacuum`` phase with ``r_d_frame: place`` and a horizontal r_d): the axis
+        i (0 x, 1 y) of the larger stop reading |r_d_i| / K_fh_ii, and r_d_i's sign; None if
+        the task has no such slide."""
+        for _, p in self.phases:
+            if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]):
+                stop = [abs(p.r_d[i]) / p.K_fh[i][i] if p.K_fh[i][i] > 0.0 else 0.0 for i in (0, 1)]
+                i = 0 if stop[0] > stop[1] else 1
+                return i, math.copysign(1.0, p.r_d[i])
+        return None
+
+    def with_corner_push_scale(self, scale: float) -> "Task":
+        """This task with the suction slides into the guide's corner (``hold_vacuum`` phases
+        with ``r_d_frame: place``) stopping ``scale`` times sooner on their firm axis
+        (:meth:`corner_push_axis`): that row of K_fh times ``scale``, r_d unchanged
+        (``controller/handling.py``: the push rule)."""
+        axis = self.corner_push_axis()
+        if scale == 1.0 or axis is None:
+            return self
+        i = axis[0]
+
+        def firmer(p):
+            K = [list(row) for row in p.K_fh]
+            K[i] = [scale * k for k in K[i]]
+            return dataclasses.replace(p, K_fh=K)
+
+        phases = [
+            (n, firmer(p) if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]) else p)
+            for n, p in self.phases
+        ]
+        return Task(name=self.name, phases=phases, file=self.file)
+
     def with_hold_acceleration(self, a: float) -> "Task":
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no

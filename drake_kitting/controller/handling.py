@@ -68,6 +68,35 @@ cup; ramped at 6 m/s² it was seated within 0.5 mm. The peel bound, on the small
 0.77 and 0.84 F r they peeled off (docs/design_notes.md, session 19), so η = 0.7. A part whose
 weight alone loads it beyond ``hand_geometry.SEAL_PEEL_LIMIT`` F r peels however slowly it is
 moved: the part family does not draw one.
+
+**The push rule** (suction, the slide into the guide's corner). The slide pushes the held part
+at the cup, h_p over the seat (the grasp point's height), into walls h_w tall. Pushed against a
+wall, the part tips about the wall's top edge once the push's moment outweighs its weight's:
+
+    F (h_p − h_w) > m g a
+
+with a the horizontal distance from its centre of mass to its face on that wall. The slide
+stops at f_hnd = r_d / K_fh (eq. 1), and its firm push (the axis of the larger r_d / K_fh: the
+−y wall, the one that squares the part) tipped light, tall parts over the wall and left them
+tipped (seed 15000's 53 g, 30 mm tall box: 4°, 2.3 mm up, placed 3.19 mm off). The library's
+slide is tuned on the 10 cm case, which tips at 1.23 N; a part that tips at a smaller
+F_tip = m g a / (h_p − h_w) gets the firm axis's row of K_fh times
+
+    s = clip(F_ref / F_tip, 1, S_PUSH)
+
+(``Task.with_corner_push_scale``), so that its push stops at F_tip / F_ref of the library's (a
+round part, pushed along the diagonal by the corner-push rule, keeps both axes alike). The rule
+needs no calibration of f_hnd in newtons, only this ratio. F_ref = 1.2 N leaves the case at the
+library's push: the push must also beat the drag of the part along the other wall (the case's
+reads f_hnd y 0.10–0.13 against the library's stop at 0.2), and with F_ref = 2 N (the case at
+1.63×, stop 0.12) the case's Monte Carlo (seed 0, 20 draws) seated 19, one 8.3 mm short. A
+lighter part drags lighter. r_d (the free and the drag speed) is unchanged, so ε_arm still judges
+the end of the motion: slowing the slide instead (r_d halved, a push as light but slower)
+seated 1 of 8 failures. S_PUSH bounds the force loop's gain: every part's y gain at 4× (no rule)
+timed out 5 of seed 15000's 50 parts and lost 2 seals that the library seats, and an 11 g box
+at 4× landed 1.17 mm off (0.31 at 2.5×); the slow axis (x) made firmer too rang (K_fh 2.0: a
+0.44 s limit cycle, the slide timed out) or made the failures worse. Our addition; the paper
+pushes its box at fixed gains.
 """
 
 from __future__ import annotations
@@ -91,6 +120,11 @@ SAFETY_FACTOR = RULES.safety_factor
 MAX_SCALE = RULES.max_scale
 DESIGN_TILT = RULES.design_tilt
 A_MIN, A_MAX = RULES.a_min, RULES.a_max
+#: The push rule's design tipping force [N] (just below the 10 cm case's 0.10 kg · g · 30 mm /
+#: 24 mm = 1.23 N: the case keeps the library's push) and its largest multiple of the slide's
+#: firm-axis force gain.
+PUSH_TIP_FORCE = RULES.push_tip_force
+PUSH_MAX_SCALE = RULES.push_max_scale
 
 
 def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:
@@ -150,6 +184,32 @@ def hold_acceleration(
         spare = rules.peel_ratio * seal - mass * GRAVITY * com_offset
         limits.append(spare / (mass * (com_offset + max(com_below_lip, 0.0))))
     return max(rules.a_min, min(limits))
+
+
+def tip_force(mass: float, lever: float, push_height: float, wall_height: float) -> float:
+    """F_tip [N], the push at ``push_height`` [m] over the seat that tips a part of ``mass``
+    [kg] over a wall ``wall_height`` [m] tall, its centre of mass ``lever`` [m] from its face
+    on the wall (the push rule); inf for a push at or below the wall's top."""
+    rise = push_height - wall_height
+    if rise <= 0.0:
+        return math.inf
+    return mass * GRAVITY * max(lever, 0.0) / rise
+
+
+def corner_push_scale(
+    mass: float,
+    lever: float,
+    push_height: float,
+    wall_height: float,
+    rules: HandlingRules = RULES,
+) -> float:
+    """s, the multiple of the slide's firm-axis force gain K_fh for a part of ``mass`` [kg]
+    pushed at ``push_height`` [m] into a wall ``wall_height`` [m] tall, its centre of mass
+    ``lever`` [m] from its face on the wall (the push rule, with ``rules``' constants)."""
+    f_tip = tip_force(mass, lever, push_height, wall_height)
+    if f_tip <= 0.0:
+        return rules.push_max_scale
+    return min(max(rules.push_tip_force / f_tip, 1.0), rules.push_max_scale)
 
 
 def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:

@@ -49,6 +49,7 @@ from drake_kitting.controller.diagram import (
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
     RULES,
+    corner_push_scale,
     hold_acceleration,
     pinch_3_place_task,
     pinch_across_seat_y,
@@ -323,6 +324,25 @@ def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float
     return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup, rules)
 
 
+def corner_push_scale_for(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> float:
+    """The push rule (``controller/handling.py``) for a large-suction part: its centre of mass's
+    distance to its face on the wall of the task's firm push, pushed at its grasp point's height
+    into the guide's walls (the part seated: its frame is the seat's). 1 for a task without a
+    corner slide, a part of another grasp method (the small cup's slide is tuned on its own
+    part, the rule is not measured on it) or a round part (the corner-push rule pushes it along
+    the corner's diagonal; stiffer on one axis, the push turns onto the other wall: seed 15000's
+    32 g cylinder stalled 2.6 mm short)."""
+    axis = task.corner_push_axis()
+    if axis is None or part.grasp_method != "large_suction" or round_footprint(part):
+        return 1.0
+    i, sign = axis
+    lo, hi = bounding_box(part)
+    com = float(part.com[i])
+    lever = com - float(lo[i]) if sign < 0.0 else float(hi[i]) - com
+    push_height = float(part.grasp_point[2])
+    return corner_push_scale(part.mass, lever, push_height, guide_wall_height(), rules)
+
+
 @dataclass
 class TrialInputs:
     """A trial's inputs, loaded and checked once (:func:`resolve`): what :func:`build_trial`
@@ -366,6 +386,7 @@ def resolve(
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
         if round_footprint(part):  # the corner-push rule (controller/handling.py)
             task = task.with_diagonal_corner_push()
+        task = task.with_corner_push_scale(corner_push_scale_for(part, task, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()
     names = task.phase_names
