@@ -478,6 +478,9 @@ phases:
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
+    # f_hnd z the larger of the readings with and without the tilt term: a tilted cup turning on to
+    # its limit read the touch-down of tubes as a push down and the arm pressed on (session 19).
+    f_hnd_z_larger: true
     k_fd: 0
     k_ff: 0
     v_max: 0.1
@@ -575,9 +578,11 @@ phases:
   # (docs/design_notes.md).
   rise_clear_of_guide_walls_pinch_3:
     <<: *rise_pinch
-    description: rise 6 mm off the seat's bottom, so that the fingertips beside the part clear the
-      6 mm walls' tops during the slides (at 3 mm finger 3's tip caught the wall's top)
-    offset: [0, 0, -0.006, 0, 0, 0]
+    description: rise 4 mm off the seat's bottom (the slides run 2 mm over it), so that the part's
+      sides meet the 6 mm walls well below their tops and the fingertips pass over them
+    # The grasp-height rule puts the fingertips 1.5 mm over the walls with the part on the floor;
+    # risen 6 mm, parts met the walls 5.6-5.9 mm up and rode onto them (design_notes.md, session 19).
+    offset: [0, 0, -0.004, 0, 0, 0]
   slide_along_guide_side_over_floor_pinch_3:
     <<: *guide_corner_pinch
     description: from the wall across the pinch axis, push along it into the guide's corner at

@@ -447,6 +447,37 @@ def test_f_hnd_tilt_false_drops_the_cups_tilt_term(plant):
     assert np.linalg.norm(with_tilt - eq6) > 1e-4
 
 
+@pytest.mark.parametrize("tilt", [0.05, -0.05])
+def test_f_hnd_z_larger_takes_the_larger_upward_push_of_the_two_tared_readings(plant, tilt):
+    """A touch-down read as a push down by the tilt term still reads upward by the push-in (and
+    the other way round); x and y stay the tilt term's. Each reading is tared at entry."""
+    config = ControllerConfig(k_tilt=0.3)
+    pads = np.zeros(18)
+    pads[0::3] = 0.001
+    pads2 = pads.copy()
+    pads2[0::3] += 0.001  # pushed in further
+    pads2[2::3] = tilt  # and tilted, one way or the other
+
+    def tared(**fields):
+        block, context = make(plant, params(f_hnd_tare=True, **fields), config, pad_readings=pads)
+        Simulator(block, context).AdvanceTo(0.002)  # the entry latched: its tare
+        block.GetInputPort("pad_readings").FixValue(context, pads2)
+        return out(block, context, "f_hnd")
+
+    with_tilt, push_only = tared(), tared(f_hnd_tilt=False)
+    larger = tared(f_hnd_z_larger=True)
+    assert with_tilt[2] != pytest.approx(push_only[2])
+    assert larger[2] == pytest.approx(max(with_tilt[2], push_only[2]), abs=1e-12)
+    assert np.allclose(larger[[0, 1, 3, 4, 5]], with_tilt[[0, 1, 3, 4, 5]], atol=1e-12)
+    # Off without the tilt term or the tare (nothing to take the larger of).
+    assert not params(f_hnd_z_larger=True).f_hnd_z_larger
+    assert not params(f_hnd_z_larger=True, f_hnd_tare=True, f_hnd_tilt=False).f_hnd_z_larger
+    # The hold after such a phase (a timeout) reads f_hnd untared: a 6-vector still.
+    hold = params(f_hnd_z_larger=True, f_hnd_tare=True).make_hold(1)
+    assert not hold.f_hnd_z_larger
+    assert out(*make(plant, hold, config, pad_readings=pads2), "f_hnd").shape == (6,)
+
+
 def test_the_bus_survives_a_context_clone(plant):
     # The bus's vectors are views into one buffer: a cloned context (Drake deep-copies the
     # abstract value) must keep them so, and its own.

@@ -215,6 +215,27 @@ def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_pat
     assert pinched_face_bottom(load_part("resin_case_10cm")) is None  # not a pinch
 
 
+def test_the_risen_place_slides_the_part_low_on_the_walls_with_the_fingertips_over_them():
+    """The risen 3-finger place (task pinch_3): its slides run the part's bottom (the rise less
+    the first slide's drop) low enough that it meets the 6 mm walls below their tops even when
+    the descent ended 1.5 mm over the seat's bottom and the drop is 1 mm short (seed 15000's
+    parts rode onto the walls at 5.6-5.9 mm), and high enough off the floor that the
+    fingertips, which the grasp-height rule puts the walls' clearance over them with the part
+    on the floor (kitting/part_family.py), pass over the walls."""
+    from drake_kitting.kitting.part_family import GUIDE_WALL_HEIGHT, WALL_CLEARANCE
+    from drake_kitting.station.fixture import guide_wall_height
+
+    phases = dict(PINCH_3.phases)
+    rise = -phases["rise_clear_of_guide_walls_pinch_3"].offset[2]
+    drop = phases["slide_to_guide_side_pinch_3"].offset[2]
+    assert phases["slide_along_guide_side_over_floor_pinch_3"].offset[2] == 0.0  # same height
+    bottom = rise - drop  # [m] over the seat's bottom
+    wall = guide_wall_height()
+    assert GUIDE_WALL_HEIGHT == pytest.approx(wall * 1e3)
+    assert 0.0 < bottom and bottom + 0.0015 + 0.001 <= wall - 0.001
+    assert WALL_CLEARANCE * 1e-3 + bottom >= 0.002
+
+
 def test_the_torsion_term_holds_a_two_pad_part_against_its_turn_about_the_pads():
     """Held by two facing pads, a part off its centre of mass needs the squeeze whose pads'
     torsional friction 2 μ N ⅔ r_p holds its moment with the safety factor; centred, only the

@@ -129,6 +129,10 @@ class Phase:
       eq. (6) exactly, the pads' push-in only. The tilt term assumes a load centred on the lip;
       a pinched board's edge is not, and a cup held tilted turns on to its limit when the seat
       pushes the board up, so that the term reads a touch-down as a push down.
+    * ``f_hnd_z_larger``: with ``f_hnd_tare`` and ``f_hnd_tilt``, f_hnd z is the larger of the two
+      readings' upward pushes, with and without the tilt term, each relative to its own value at
+      phase entry: a touch-down that one of them reads as a push down (a tilted cup turning on to
+      its limit) still stops the arm on the other (our addition; the abstraction's docstring).
     * ``tool_point``: the hand point aligned with the target: a cup's lip centre (a cup name),
       ``pinch_centre`` (the mean of the fingers' large-cup lips — the pinching pads — weighted
       by ``pinch_weights``; the default [0.25, 0.25, 0.5] is the middle between the parallel
@@ -215,6 +219,7 @@ class Phase:
     r_d_frame: str = field(default="world", metadata={"choices": R_D_FRAMES})
     f_hnd_tare: bool = False
     f_hnd_tilt: bool = True
+    f_hnd_z_larger: bool = False
     offset: list[float] = vec(6)
     offset_frame: str = field(default="reference", metadata={"choices": OFFSET_FRAMES})
     mark_offset: list[float] = vec(6)

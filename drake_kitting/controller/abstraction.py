@@ -20,6 +20,11 @@ frame (the paper's ordering: eq. (6)'s pad normals have entries 4-6 zero).
   (``ControllerConfig.k_tilt``; 0 gives eq. (6) exactly): + k_t (tilt_y z_F + tilt_x y_F) per
   cup, the tangential force that tilts a lip-centred cup (a held part pushed against a guide's
   side does not push the cup in, it tilts it).
+  In a phase with ``f_hnd_z_larger`` (and a tare), f_hnd z is the larger of the two tared
+  readings' z, with and without the tilt term: a touch-down is an upward push, and a cup held
+  tilted that turns on to its limit as the seat pushes the part up reads it, in the tilt term, as
+  a push down (measured on generated 3-finger tubes: f_hnd z fell from 0.2 to -2 while the arm
+  pressed on, the pads slipped and the part was shoved 7 mm; the push-in read the touch-down).
 * **Δf_fng_i** (eq. 7): k_hnd (h_i · Δx_hnd_i) |ave_i(Δp_i)|, with Δp_i = push-in of finger i's
   tip-side (large) cup minus its root-side (small) cup, Δx_hnd_i = fingertip at q_cmd minus
   fingertip at q_act (finger i's commanded minus actual tip position), h_i the unit horizontal
@@ -64,8 +69,9 @@ _CAMERA_IN_P = tuple(float(v) for v in hg.CAMERA_IN_P)
 # For the tick: a global is read faster than an enum's member.
 _NO_REFERENCE = Reference.NONE
 _CUP, _PINCH_CENTRE, _CAMERA = ToolPoint.CUP, ToolPoint.PINCH_CENTRE, ToolPoint.CAMERA
-#: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (6),
-#: this phase is a vision phase (1), vision correction C valid (1), C: R (9), p (3)].
+#: The record latched at phase entry: [key, R_WT* (9), p_WT* (3), R_W,rd (9), f_hnd tare (3),
+#: f_hnd's push-in-only tare (3; ``f_hnd_z_larger``), this phase is a vision phase (1), vision
+#: correction C valid (1), C: R (9), p (3)].
 ENTRY_SIZE = 42
 _I_R, _I_P, _I_RD, _I_TARE, _I_VIS, _I_CV, _I_C = 1, 10, 13, 22, 28, 29, 30
 
@@ -431,6 +437,8 @@ class Abstraction(LeafSystem):
         t0, r0, t1, r1, t2, r2 = push
         f_fng = (t0 + r0, t1 + r1, t2 + r2)  # f_fng_i: finger i's pad push-in
         f_W = self._f_hnd_world(p, fk, R, f_fng, pads)
+        if p.f_hnd_z_larger:  # and the push-in-only reading, for its z
+            f_W = (*f_W, *self._f_hnd_world(p, fk, R, f_fng, pads, tilt=False))
         # The record of phase entry: latched in the state, or made now at the entry tick.
         entry = context.get_discrete_state(self._s_entry).value()
         e = entry.tolist()
@@ -440,10 +448,13 @@ class Abstraction(LeafSystem):
             entry = self._entry_record(context, p, d, f_W)
             e = entry.tolist()
         if p.f_hnd_tare:
-            t = e[_I_TARE : _I_TARE + 3]
-            f_hnd = (f_W[0] - t[0], f_W[1] - t[1], f_W[2] - t[2], 0.0, 0.0, 0.0)
+            t = e[_I_TARE : _I_TARE + 6]
+            fz = f_W[2] - t[2]
+            if p.f_hnd_z_larger:
+                fz = max(fz, f_W[5] - t[5])
+            f_hnd = (f_W[0] - t[0], f_W[1] - t[1], fz, 0.0, 0.0, 0.0)
         else:
-            f_hnd = (*f_W, 0.0, 0.0, 0.0)
+            f_hnd = (f_W[0], f_W[1], f_W[2], 0.0, 0.0, 0.0)
         if p.r_d_frame:
             d.R_rd = entry[_I_RD : _I_RD + 9].reshape(3, 3)
         delta_x, pose_error, camera_valid = self._delta_x(context, p, e, R, p_WT)
@@ -465,14 +476,15 @@ class Abstraction(LeafSystem):
             camera_valid, *p_WT,
         ]  # fmt: skip
 
-    def _f_hnd_world(self, p, fk, R, f_fng, pads) -> tuple:
+    def _f_hnd_world(self, p, fk, R, f_fng, pads, tilt=True) -> tuple:
         """f_hnd, eq. (6), in world before the tare: ave over the pads of k_p n_i p_i, n = -x_F
         (into the pad); plus our tangential extension from the cups' tilts (k_tilt = 0: eq. (6)
-        exactly). ``f_fng``: the push-in per finger; ``pads``: all the readings."""
+        exactly; ``tilt`` false: without it). ``f_fng``: the push-in per finger; ``pads``: all
+        the readings."""
         k = self._k_p_mean
         nx, ny, nz = fk.pad_force_direction(f_fng)
         kt = self._k_t_mean
-        if kt and p.f_hnd_tilt:
+        if kt and tilt and p.f_hnd_tilt:
             x0, x1, x2, x3, x4, x5 = pads[1::3]
             y0, y1, y2, y3, y4, y5 = pads[2::3]
             ax, ay, az = fk.pad_tangential_direction(
@@ -567,7 +579,7 @@ class Abstraction(LeafSystem):
         elif p.r_d_frame in (RdFrame.PICK, RdFrame.PLACE):
             given = self._pick if p.r_d_frame == RdFrame.PICK else self._place
             e[_I_RD : _I_RD + 9] = given.Eval(context).rotation().matrix().ravel()
-        e[_I_TARE : _I_TARE + 3] = f_W
+        e[_I_TARE : _I_TARE + len(f_W)] = f_W
         d.entry[:] = e  # for the latch
         return e
 

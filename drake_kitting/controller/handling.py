@@ -233,9 +233,9 @@ def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
 
     Faces that begin above the walls (a board or block on standoffs) leave only the standoffs or
     feet to meet the walls: placed low, one wall at a time (``pinch_3_wall_by_wall``, the PCB's
-    place), the walls stop them at their bottom edge; risen 6 mm to let the fingertips pass over
-    the walls (``pinch_3``) they go over the walls too (measured on seed 2000's generated parts:
-    not seated 3–57 mm; placed low, 3 of 5 seated). Faces that reach the seat, with the
+    place), the walls stop them at their bottom edge; risen over the walls' tops (``pinch_3``, then
+    6 mm) they go over the walls too (measured on seed 2000's generated parts: not seated 3–57
+    mm; placed low, 3 of 5 seated). Faces that reach the seat, with the
     fingertips beside them 6–8 mm over the part's bottom, ride on the walls' tops if kept low, so
     they are risen (``pinch_3``; docs/design_notes.md)."""
     if face_bottom is not None and face_bottom > wall_height:

@@ -166,6 +166,9 @@ class PhaseParameters:
     f_hnd_tare: bool
     #: f_hnd includes the cups' tilt term (phases.py, ``f_hnd_tilt``).
     f_hnd_tilt: bool
+    #: f_hnd z is the larger of the tared readings with and without the tilt term
+    #: (phases.py, ``f_hnd_z_larger``).
+    f_hnd_z_larger: bool
     eps_arm: float
     eps_hnd: float
     K_fh: np.ndarray
@@ -266,6 +269,7 @@ class PhaseParameters:
             r_d_frame=RdFrame[phase.r_d_frame.upper()],
             f_hnd_tare=bool(phase.f_hnd_tare),
             f_hnd_tilt=bool(phase.f_hnd_tilt),
+            f_hnd_z_larger=bool(phase.f_hnd_z_larger and phase.f_hnd_tare and phase.f_hnd_tilt),
             eps_arm=float(phase.eps_arm),
             eps_hnd=float(phase.eps_hnd),
             K_fh=K_fh,
@@ -346,6 +350,7 @@ class PhaseParameters:
             q_d_current=True,
             r_d_frame=RdFrame.WORLD,
             f_hnd_tare=False,
+            f_hnd_z_larger=False,
             use_fh=False,
             use_xa=False,
             use_hv=False,
