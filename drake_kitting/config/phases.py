@@ -345,10 +345,7 @@ class Task:
             r_d = [math.copysign(m, p.r_d[0]), math.copysign(m, p.r_d[1]), *p.r_d[2:]]
             return dataclasses.replace(p, r_d=r_d)
 
-        phases = [
-            (n, diagonal(p) if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]) else p)
-            for n, p in self.phases
-        ]
+        phases = [(n, diagonal(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
     def corner_push_axis(self) -> tuple[int, float] | None:
@@ -357,7 +354,7 @@ class Task:
         i (0 x, 1 y) of the larger stop reading |r_d_i| / K_fh_ii, and r_d_i's sign; None if
         the task has no such slide."""
         for _, p in self.phases:
-            if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]):
+            if corner_slide(p):
                 stop = [abs(p.r_d[i]) / p.K_fh[i][i] if p.K_fh[i][i] > 0.0 else 0.0 for i in (0, 1)]
                 i = 0 if stop[0] > stop[1] else 1
                 return i, math.copysign(1.0, p.r_d[i])
@@ -378,10 +375,7 @@ class Task:
             K[i] = [scale * k for k in K[i]]
             return dataclasses.replace(p, K_fh=K)
 
-        phases = [
-            (n, firmer(p) if p.hold_vacuum and p.r_d_frame == "place" and any(p.r_d[:2]) else p)
-            for n, p in self.phases
-        ]
+        phases = [(n, firmer(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
     def with_hold_acceleration(self, a: float) -> "Task":
@@ -409,6 +403,12 @@ class Task:
 
         phases = [(n, held(p)) if p.hold_vacuum else (n, p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
+
+
+def corner_slide(phase: Phase) -> bool:
+    """True if ``phase`` is a suction slide into the guide's corner: it holds a part by suction
+    and pushes it horizontally in the place's frame (the corner-push and push rules adapt it)."""
+    return bool(phase.hold_vacuum) and phase.r_d_frame == "place" and any(phase.r_d[:2])
 
 
 def places_camera(phase: Phase) -> bool:
