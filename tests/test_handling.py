@@ -267,7 +267,12 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
     import yaml
 
     from drake_kitting.kitting import part_family
-    from drake_kitting.kitting.trial import TrialSpec, resolve, round_footprint
+    from drake_kitting.kitting.trial import (
+        TrialSpec,
+        corner_push_scales_for,
+        resolve,
+        round_footprint,
+    )
 
     slide = "slide_into_guide_corner_large_cup"
     library = dict(load_task(paths.PHASES_DIR / "tasks" / "large_suction.yaml").phases)
@@ -292,8 +297,10 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
         if round_:
             m = (abs(x) + abs(y)) / 2
             assert r_d[:2] == [math.copysign(m, x), math.copysign(m, y)]
-        else:
+        elif corner_push_scales_for(part, task)[1] == 1.0:
             assert r_d[:2] == [x, y]
+        else:  # the push rule: a part that tips meets the first wall at x's speed
+            assert r_d[:2] == [x, math.copysign(abs(x), y)]
         assert r_d[2:] == library[slide].r_d[2:]
     round_task = resolve(TrialSpec(part=str(cylinder))).task
     flat_task = resolve(TrialSpec(part=str(box))).task
@@ -347,14 +354,15 @@ def _box_part(tmp_path, name: str, mass: float, size: float, shape: str = "box")
     return f
 
 
-def test_the_push_rule_stiffens_only_the_firm_push_of_parts_that_tip(tmp_path):
+def test_the_push_rule_stops_the_slide_sooner_on_each_axis_a_part_tips_over(tmp_path):
     """A part that tips over the wall's edge below F_ref gets the slide's firm axis (y, towards
-    the first wall) stopped sooner, its r_d and the other axes unchanged, and nothing else in its
-    task changes; a heavy part and a round one keep the library's slide."""
+    the first wall) stopped sooner and met no faster than the other axis moves; the other axis
+    (x) is judged against the library's push on it (F_ref times the ratio of the stops), and
+    nothing else in its task changes; a heavy part and a round one keep the library's slide."""
     from drake_kitting.controller.handling import PUSH_MAX_SCALE, PUSH_TIP_FORCE, tip_force
     from drake_kitting.kitting.trial import (
         TrialSpec,
-        corner_push_scale_for,
+        corner_push_scales_for,
         resolve,
         round_footprint,
     )
@@ -363,32 +371,50 @@ def test_the_push_rule_stiffens_only_the_firm_push_of_parts_that_tip(tmp_path):
     slide = "slide_into_guide_corner_large_cup"
     task = load_task(paths.task_file("large_suction"))
     assert task.corner_push_axis() == (1, -1.0)
+    (stop_x, stop_y), signs, _ = task.corner_push_stops()
+    assert signs == (-1.0, -1.0) and stop_x < stop_y
     h_w = guide_wall_height()
-    # The 10 cm case (100 g, 30 mm from its centre to its -y face, sucked on its top), which
-    # the slide was tuned on, keeps the library's push; F_ref is just below its tipping force.
+    # The 10 cm case (100 g, 30 mm from its centre to its -y face, 50 mm to its -x face,
+    # sucked on its top), which the slide was tuned on, keeps the library's push; F_ref is just
+    # below its tipping force over the -y wall.
     case = load_part("resin_case_10cm")
-    assert corner_push_scale_for(case, task) == 1.0
+    assert corner_push_scales_for(case, task) == (1.0, 1.0)
     assert 0.95 < tip_force(0.10, 0.030, 0.030, h_w) / PUSH_TIP_FORCE < 1.05
-    # A 45 mm wide box of 60 g, and of 400 g (which tips above F_ref).
+    # A 45 mm wide box of 60 g tips over the -y wall below F_ref, not over the -x wall below
+    # the x push's 0.4 F_ref; a 40 mm one of 50 g tips below both; one of 400 g below neither.
     light = _box_part(tmp_path, "light_box", 0.06, 0.045)
-    s = corner_push_scale_for(load_part(light), task)
-    assert 1.0 < s < PUSH_MAX_SCALE
-    assert s == pytest.approx(PUSH_TIP_FORCE / tip_force(0.06, 0.0225, 0.030, h_w))
+    s_x, s_y = corner_push_scales_for(load_part(light), task)
+    f_tip = tip_force(0.06, 0.0225, 0.030, h_w)
+    assert s_x == 1.0 and 1.0 < s_y < PUSH_MAX_SCALE
+    assert f_tip > PUSH_TIP_FORCE * stop_x / stop_y
+    assert s_y == pytest.approx(PUSH_TIP_FORCE / f_tip)
+    small = _box_part(tmp_path, "small_box", 0.05, 0.040)
+    sx_small, sy_small = corner_push_scales_for(load_part(small), task)
+    f_small = tip_force(0.05, 0.020, 0.030, h_w)
+    assert sx_small == pytest.approx(PUSH_TIP_FORCE * (stop_x / stop_y) / f_small)
+    assert 1.0 < sx_small < sy_small == PUSH_MAX_SCALE
     heavy = _box_part(tmp_path, "heavy_box", 0.40, 0.045)
-    assert corner_push_scale_for(load_part(heavy), task) == 1.0
+    assert corner_push_scales_for(load_part(heavy), task) == (1.0, 1.0)
     light_task = resolve(TrialSpec(part=str(light))).task
     heavy_task = resolve(TrialSpec(part=str(heavy))).task
+    small_task = resolve(TrialSpec(part=str(small))).task
     lib, got = dict(task.phases)[slide], dict(light_task.phases)[slide]
     assert dict(heavy_task.phases)[slide].K_fh == lib.K_fh
-    assert got.K_fh[1] == pytest.approx([s * k for k in lib.K_fh[1]])
+    assert dict(heavy_task.phases)[slide].r_d == lib.r_d
+    # The firm axis: met at the other axis's speed, stopped s_y times sooner.
+    assert abs(got.r_d[1]) == pytest.approx(abs(lib.r_d[0])) and got.r_d[1] < 0.0
+    assert got.r_d[0] == lib.r_d[0] and got.r_d[2:] == lib.r_d[2:]
     assert got.K_fh[0] == lib.K_fh[0] and got.K_fh[2:] == lib.K_fh[2:]
-    assert got.r_d == lib.r_d
     stop, stop_lib = abs(got.r_d[1]) / got.K_fh[1][1], abs(lib.r_d[1]) / lib.K_fh[1][1]
-    assert stop == pytest.approx(stop_lib / s)
+    assert stop == pytest.approx(stop_lib / s_y)
+    # The slow axis: its speed kept, stopped sx_small times sooner.
+    small_slide = dict(small_task.phases)[slide]
+    assert small_slide.r_d[0] == lib.r_d[0]
+    assert abs(small_slide.r_d[0]) / small_slide.K_fh[0][0] == pytest.approx(stop_x / sx_small)
     pairs = zip(light_task.phases, heavy_task.phases, strict=True)
-    changed = [n for (n, p), (_, q) in pairs if p.K_fh != q.K_fh]
+    changed = [n for (n, p), (_, q) in pairs if p.K_fh != q.K_fh or p.r_d != q.r_d]
     assert changed == [slide]
     # The light box as an upright cylinder: pushed along the diagonal, both axes alike.
     cylinder = load_part(_box_part(tmp_path, "light_cylinder", 0.06, 0.045, "cylinder"))
     assert round_footprint(cylinder)
-    assert corner_push_scale_for(cylinder, task) == 1.0
+    assert corner_push_scales_for(cylinder, task) == (1.0, 1.0)

@@ -348,32 +348,52 @@ class Task:
         phases = [(n, diagonal(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
-    def corner_push_axis(self) -> tuple[int, float] | None:
-        """(i, sign): the firm push of the task's suction slide into the guide's corner (the
-        first ``hold_vacuum`` phase with ``r_d_frame: place`` and a horizontal r_d): the axis
-        i (0 x, 1 y) of the larger stop reading |r_d_i| / K_fh_ii, and r_d_i's sign; None if
-        the task has no such slide."""
+    def corner_push_stops(self) -> tuple[tuple[float, float], ...] | None:
+        """((stop_x, stop_y), (sign_x, sign_y), (K_x, K_y)): the stop readings |r_d_i| /
+        K_fh_ii of the task's suction slide into the guide's corner (the first ``hold_vacuum``
+        phase with ``r_d_frame: place`` and a horizontal r_d; 0 for an axis without force
+        gain), r_d's signs (towards which wall each axis pushes) and the force gains K_fh_ii;
+        None if the task has no such slide."""
         for _, p in self.phases:
             if corner_slide(p):
-                stop = [abs(p.r_d[i]) / p.K_fh[i][i] if p.K_fh[i][i] > 0.0 else 0.0 for i in (0, 1)]
-                i = 0 if stop[0] > stop[1] else 1
-                return i, math.copysign(1.0, p.r_d[i])
+                gain = (p.K_fh[0][0], p.K_fh[1][1])
+                stop = tuple(abs(p.r_d[i]) / gain[i] if gain[i] > 0.0 else 0.0 for i in (0, 1))
+                return stop, tuple(math.copysign(1.0, p.r_d[i]) for i in (0, 1)), gain
         return None
 
-    def with_corner_push_scale(self, scale: float) -> "Task":
+    def corner_push_axis(self) -> tuple[int, float] | None:
+        """(i, sign): the firm push of the task's suction slide into the guide's corner
+        (:meth:`corner_push_stops`): the axis i (0 x, 1 y) of the larger stop reading, and
+        r_d_i's sign; None if the task has no such slide."""
+        stops = self.corner_push_stops()
+        if stops is None:
+            return None
+        (stop_x, stop_y), signs, _ = stops
+        i = 0 if stop_x > stop_y else 1
+        return i, signs[i]
+
+    def with_corner_push_scales(self, scales: tuple[float, float]) -> "Task":
         """This task with the suction slides into the guide's corner (``hold_vacuum`` phases
-        with ``r_d_frame: place``) stopping ``scale`` times sooner on their firm axis
-        (:meth:`corner_push_axis`): that row of K_fh times ``scale``, r_d unchanged
+        with ``r_d_frame: place``) stopping ``scales[i]`` times sooner on axis i (0 x, 1 y):
+        that row of K_fh times the scale. A firm axis (:meth:`corner_push_axis`) so scaled
+        also meets its wall no faster than the other axis moves: its r_d at the other's
+        magnitude, its K_fh row by the same ratio, the stop unchanged by it
         (``controller/handling.py``: the push rule)."""
         axis = self.corner_push_axis()
-        if scale == 1.0 or axis is None:
+        if axis is None or all(s == 1.0 for s in scales):
             return self
-        i = axis[0]
+        firm = axis[0]
 
         def firmer(p):
+            r_d = list(p.r_d)
             K = [list(row) for row in p.K_fh]
-            K[i] = [scale * k for k in K[i]]
-            return dataclasses.replace(p, K_fh=K)
+            for i in (0, 1):
+                ratio = 1.0
+                if i == firm and scales[i] > 1.0 and abs(p.r_d[1 - i]) < abs(p.r_d[i]):
+                    ratio = abs(p.r_d[1 - i]) / abs(p.r_d[i])
+                    r_d[i] = math.copysign(abs(p.r_d[1 - i]), p.r_d[i])
+                K[i] = [scales[i] * ratio * k for k in K[i]]
+            return dataclasses.replace(p, r_d=r_d, K_fh=K)
 
         phases = [(n, firmer(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)

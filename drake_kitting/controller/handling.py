@@ -84,8 +84,14 @@ F_tip = m g a / (h_p − h_w) gets the firm axis's row of K_fh times
 
     s = clip(F_ref / F_tip, 1, S_PUSH)
 
-(``Task.with_corner_push_scale``), so that its push stops at F_tip / F_ref of the library's (a
-round part, pushed along the diagonal by the corner-push rule, keeps both axes alike). The rule
+(``Task.with_corner_push_scales``), so that its push stops at F_tip / F_ref of the library's (a
+round part, pushed along the diagonal by the corner-push rule, keeps both axes alike). The
+other axis is judged alike against the library's push on it, F_ref times the ratio of its stop
+to the firm one's (0.48 N towards −x). A part that tips below F_ref also meets the firm axis's
+wall no faster than the other axis moves (40 mm/s, not 80; r_d and K_fh scaled together, the
+stop kept): met at 80 mm/s, light, tall parts tipped 1.5–2° on the wall at the impact, and
+tipped, their drag along it read as the other axis's stop, so the slide ended 2.3–3.2 mm short
+(seed 17000's 001 and 026); a 24 g, 12 mm tall box rode onto the wall (54.6 mm off). The rule
 needs no calibration of f_hnd in newtons, only this ratio. F_ref = 1.2 N leaves the case at the
 library's push: the push must also beat the drag of the part along the other wall (the case's
 reads f_hnd y 0.10–0.13 against the library's stop at 0.2), and with F_ref = 2 N (the case at
@@ -202,14 +208,17 @@ def corner_push_scale(
     push_height: float,
     wall_height: float,
     rules: HandlingRules = RULES,
+    reference: float | None = None,
 ) -> float:
-    """s, the multiple of the slide's firm-axis force gain K_fh for a part of ``mass`` [kg]
-    pushed at ``push_height`` [m] into a wall ``wall_height`` [m] tall, its centre of mass
-    ``lever`` [m] from its face on the wall (the push rule, with ``rules``' constants)."""
+    """s, the multiple of a slide axis's force gain K_fh for a part of ``mass`` [kg] pushed at
+    ``push_height`` [m] into a wall ``wall_height`` [m] tall, its centre of mass ``lever`` [m]
+    from its face on the wall (the push rule, with ``rules``' constants); ``reference`` [N]:
+    the library's push on that axis (default F_ref, the firm axis's)."""
+    f_ref = rules.push_tip_force if reference is None else reference
     f_tip = tip_force(mass, lever, push_height, wall_height)
     if f_tip <= 0.0:
         return rules.push_max_scale
-    return min(max(rules.push_tip_force / f_tip, 1.0), rules.push_max_scale)
+    return min(max(f_ref / f_tip, 1.0), rules.push_max_scale)
 
 
 def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:

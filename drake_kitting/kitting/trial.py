@@ -324,23 +324,34 @@ def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float
     return hold_acceleration(part.mass, below, offset, part.contact.mu_dynamic, cup, rules)
 
 
-def corner_push_scale_for(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> float:
-    """The push rule (``controller/handling.py``) for a large-suction part: its centre of mass's
-    distance to its face on the wall of the task's firm push, pushed at its grasp point's height
-    into the guide's walls (the part seated: its frame is the seat's). 1 for a task without a
-    corner slide, a part of another grasp method (the small cup's slide is tuned on its own
-    part, the rule is not measured on it) or a round part (the corner-push rule pushes it along
-    the corner's diagonal; stiffer on one axis, the push turns onto the other wall: seed 15000's
-    32 g cylinder stalled 2.6 mm short)."""
-    axis = task.corner_push_axis()
-    if axis is None or part.grasp_method != "large_suction" or round_footprint(part):
-        return 1.0
-    i, sign = axis
+def corner_push_scales_for(
+    part: PartSpec, task: Task, rules: HandlingRules = RULES
+) -> tuple[float, float]:
+    """The push rule (``controller/handling.py``) for a large-suction part, per axis of the
+    task's corner slide (x, y): its centre of mass's distance to its face on that axis's wall,
+    pushed at its grasp point's height into the guide's walls (the part seated: its frame is the
+    seat's), against the library's push on that axis (F_ref on the firm axis, F_ref times the
+    ratio of the stops on the other). (1, 1) for a task without a corner slide, a part of
+    another grasp method (the small cup's slide is tuned on its own part, the rule is not
+    measured on it) or a round part (the corner-push rule pushes it along the corner's
+    diagonal; stiffer on one axis, the push turns onto the other wall: seed 15000's 32 g
+    cylinder stalled 2.6 mm short)."""
+    stops = task.corner_push_stops()
+    if stops is None or part.grasp_method != "large_suction" or round_footprint(part):
+        return 1.0, 1.0
+    (stop_x, stop_y), signs, gains = stops
+    firm = 0 if stop_x > stop_y else 1
     lo, hi = bounding_box(part)
-    com = float(part.com[i])
-    lever = com - float(lo[i]) if sign < 0.0 else float(hi[i]) - com
     push_height = float(part.grasp_point[2])
-    return corner_push_scale(part.mass, lever, push_height, guide_wall_height(), rules)
+    scales = []
+    for i, stop in enumerate((stop_x, stop_y)):
+        com = float(part.com[i])
+        lever = com - float(lo[i]) if signs[i] < 0.0 else float(hi[i]) - com
+        reference = rules.push_tip_force * stop / stops[0][firm]
+        s = corner_push_scale(part.mass, lever, push_height, guide_wall_height(), rules, reference)
+        # No axis's gain above the firm axis's largest (S_PUSH bounds the loop's gain).
+        scales.append(min(s, rules.push_max_scale * gains[firm] / gains[i]) if gains[i] else s)
+    return scales[0], scales[1]
 
 
 @dataclass
@@ -386,7 +397,7 @@ def resolve(
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
         if round_footprint(part):  # the corner-push rule (controller/handling.py)
             task = task.with_diagonal_corner_push()
-        task = task.with_corner_push_scale(corner_push_scale_for(part, task, rules))
+        task = task.with_corner_push_scales(corner_push_scales_for(part, task, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
         task = task.with_pinch_axis_along_y()
     names = task.phase_names
