@@ -91,7 +91,9 @@ to the firm one's (0.48 N towards −x). A part that tips below F_ref also meets
 wall no faster than the other axis moves (40 mm/s, not 80; r_d and K_fh scaled together, the
 stop kept): met at 80 mm/s, light, tall parts tipped 1.5–2° on the wall at the impact, and
 tipped, their drag along it read as the other axis's stop, so the slide ended 2.3–3.2 mm short
-(seed 17000's 001 and 026); a 24 g, 12 mm tall box rode onto the wall (54.6 mm off). The rule
+(seed 17000's 001 and 026); a 24 g, 12 mm tall box rode onto the wall (54.6 mm off). No
+axis's gain exceeds S_PUSH times the firm axis's library gain (x at 2.4×, 1.2, rang: a
+10.5 g box timed out in the slide). The rule
 needs no calibration of f_hnd in newtons, only this ratio. F_ref = 1.2 N leaves the case at the
 library's push: the push must also beat the drag of the part along the other wall (the case's
 reads f_hnd y 0.10–0.13 against the library's stop at 0.2), and with F_ref = 2 N (the case at
