@@ -782,6 +782,22 @@ phases:
     settle_time: 0.02
     timeout: 2.0
     finish: arm
+  unload_pinch_2:
+    <<: *lift_pinch_2
+    description: up 1 mm, still gripping, to let out the floor's press before the fingers open
+    reference: current
+    # The descent to the given height presses the part into the floor by the height's error
+    # (1-1.5 mm at the Experiment-2 errors), the pads sliding down its faces; the pads' hold keeps
+    # that press until it frees, and the floor then flung light parts 0.7-1.8 mm (session 20).
+    # Raised 1 mm, the part hangs at its own weight and the opening lowers it onto the floor.
+    offset: [0, 0, -0.001, 0, 0, 0]
+    K_xa: [12, 12, 30, 8, 8, 8]
+    v_max: 0.1
+    eps_arm: 0.004
+    settle_time: 0.02
+    min_duration: 0.03
+    timeout: 1.0
+    finish: arm
   release_pinch_2:
     <<: *release_pinch
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]

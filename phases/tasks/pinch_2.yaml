@@ -13,5 +13,6 @@ phases:
   - align_to_guide_mark_pinch_2
   - approach_seat_by_mark_pinch_2
   - descend_to_seat_by_mark_pinch_2
+  - unload_pinch_2
   - release_pinch_2
   - retreat_pinch_2
