@@ -331,7 +331,8 @@ def corner_push_scales_for(
     task's corner slide (x, y): its centre of mass's distance to its face on that axis's wall,
     pushed at its grasp point's height into the guide's walls (the part seated: its frame is the
     seat's), against the library's push on that axis (F_ref on the firm axis, F_ref times the
-    ratio of the stops on the other). (1, 1) for a task without a corner slide, a part of
+    ratio of the stops on the other), no axis's gain then above S_PUSH times the firm axis's.
+    (1, 1) for a task without a corner slide, a part of
     another grasp method (the small cup's slide is tuned on its own part, the rule is not
     measured on it) or a round part (the corner-push rule pushes it along the corner's
     diagonal; stiffer on one axis, the push turns onto the other wall: seed 15000's 32 g
@@ -339,15 +340,15 @@ def corner_push_scales_for(
     stops = task.corner_push_stops()
     if stops is None or part.grasp_method != "large_suction" or round_footprint(part):
         return 1.0, 1.0
-    (stop_x, stop_y), signs, gains = stops
-    firm = 0 if stop_x > stop_y else 1
+    stop, signs, gains = stops
+    firm = task.corner_push_axis()[0]
     lo, hi = bounding_box(part)
     push_height = float(part.grasp_point[2])
     scales = []
-    for i, stop in enumerate((stop_x, stop_y)):
+    for i in (0, 1):
         com = float(part.com[i])
         lever = com - float(lo[i]) if signs[i] < 0.0 else float(hi[i]) - com
-        reference = rules.push_tip_force * stop / stops[0][firm]
+        reference = rules.push_tip_force * stop[i] / stop[firm]
         s = corner_push_scale(part.mass, lever, push_height, guide_wall_height(), rules, reference)
         # No axis's gain above the firm axis's largest (S_PUSH bounds the loop's gain).
         scales.append(min(s, rules.push_max_scale * gains[firm] / gains[i]) if gains[i] else s)
