@@ -163,6 +163,24 @@ phases:
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
 
+  push_to_guide_side_large_cup:
+    description: push the part towards the guide's -y wall (the seat's) until it stops there
+    reference: place
+    tool_point: finger_3_cup_large
+    r_d_frame: place
+    # One wall at a time, -y first however the place error starts the part: met the -x wall
+    # first, a part pushed to both tipped on it and stopped short of -y (docs/design_notes.md,
+    # session 21). x force-free; the slide into the corner below carries on from this tare.
+    r_d: [0, -0.08, -0.002, 0, 0, 0]
+    K_xa: [0, 0, 0, 8, 8, 8]
+    K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
+    f_hnd_tare: true
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.016
+    settle_time: 0.04
+    min_duration: 0.15
+    timeout: 2.0
   slide_into_guide_corner_large_cup: &guide_corner_suction
     description: push the part towards the guide's corner (-x, -y of the seat) until it stops
     reference: place
@@ -174,6 +192,8 @@ phases:
     K_xa: [0, 0, 0, 8, 8, 8]
     K_fh: [0.5, 0.4, 0.05, 0, 0, 0]
     f_hnd_tare: true
+    # The side push's tare: its y stop on the wall (and the press) carry on unchanged.
+    f_hnd_tare_carry: true
     suction: [finger_3_cup_large]
     hold_vacuum: [finger_3_cup_large]
     # 16 mm/s: above the cup's creep on the case top in the corner (~12), below the 25-40 mm/s
@@ -189,6 +209,7 @@ phases:
     # case's: a lower force gain, so that only a wall stops it.
     r_d: [-0.04, -0.04, -0.002, 0, 0, 0]
     K_fh: [0.3, 0.3, 0.05, 0, 0, 0]
+    f_hnd_tare_carry: false
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
 

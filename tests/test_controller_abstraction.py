@@ -435,6 +435,32 @@ def test_tare_zeroes_f_hnd_at_phase_entry(plant):
     assert np.allclose(out(block, context, "f_hnd"), expected, atol=1e-12)
 
 
+def test_a_carried_tare_is_the_phase_befores(plant):
+    """With ``f_hnd_tare_carry`` the next phase reads f_hnd against the tare the phase before
+    latched at its entry (a push continued across the two keeps its stop); without it, against
+    its own entry."""
+    pads = np.zeros(18)
+    pads[0::3] = 0.001
+    block, context = make(plant, params(0, f_hnd_tare=True), pad_readings=pads)
+    simulator = Simulator(block, context)
+    simulator.AdvanceTo(0.002)  # the first phase's tare: these pads
+    pushed = pads.copy()
+    pushed[0] += 0.002  # a wall's push builds up in the first phase
+    block.GetInputPort("pad_readings").FixValue(context, pushed)
+    f_push = out(block, context, "f_hnd").copy()
+    assert np.linalg.norm(f_push) > 1e-4
+    for carry, expected in ((True, f_push), (False, np.zeros(6))):
+        block2, context2 = make(plant, params(0, f_hnd_tare=True), pad_readings=pads)
+        sim2 = Simulator(block2, context2)
+        sim2.AdvanceTo(0.002)
+        block2.GetInputPort("pad_readings").FixValue(context2, pushed)
+        nxt = params(1, f_hnd_tare=True, f_hnd_tare_carry=carry)
+        block2.GetInputPort("phase_parameters").FixValue(context2, Value[object](nxt))
+        sim2.AdvanceTo(0.004)  # the next phase's entry latched, on the wall
+        assert np.allclose(out(block2, context2, "f_hnd"), expected, atol=1e-12)
+    assert not params(f_hnd_tare_carry=True).f_hnd_tare_carry  # nothing to carry untared
+
+
 def test_f_hnd_tilt_false_drops_the_cups_tilt_term(plant):
     pads = np.zeros(18)
     pads[0::3] = 0.001

@@ -274,10 +274,11 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
         round_footprint,
     )
 
-    slide = "slide_into_guide_corner_large_cup"
+    slide, side = "slide_into_guide_corner_large_cup", "push_to_guide_side_large_cup"
     library = dict(load_task(paths.PHASES_DIR / "tasks" / "large_suction.yaml").phases)
     x, y = library[slide].r_d[:2]
     assert abs(y) > abs(x) > 0.0  # the library squares the part on its first wall
+    assert library[side].r_d[0] == 0.0 and library[side].r_d[1] == y  # the -y wall alone first
     cylinder = box = boss = None
     for path in part_family.generate_family("large_suction", 30, 9000, tmp_path):
         text = yaml.safe_load(path.read_text())["description"]
@@ -294,19 +295,22 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
         task = resolve(TrialSpec(part=str(path))).task
         phases = dict(task.phases)
         r_d = phases[slide].r_d
-        if round_:
+        r_side = phases[side].r_d
+        if round_:  # both slides into the corner along its diagonal (the side push's too)
             m = (abs(x) + abs(y)) / 2
             assert r_d[:2] == [math.copysign(m, x), math.copysign(m, y)]
+            assert r_side[:2] == [math.copysign(abs(y) / 2, x), math.copysign(abs(y) / 2, y)]
         elif corner_push_scales_for(part, task)[1] == 1.0:
-            assert r_d[:2] == [x, y]
+            assert r_d[:2] == [x, y] and r_side[:2] == [0.0, y]
         else:  # the push rule: a part that tips meets the first wall at x's speed
             assert r_d[:2] == [x, math.copysign(abs(x), y)]
-        assert r_d[2:] == library[slide].r_d[2:]
+            assert r_side[:2] == [0.0, math.copysign(abs(x), y)]
+        assert r_d[2:] == library[slide].r_d[2:] and r_side[2:] == library[side].r_d[2:]
     round_task = resolve(TrialSpec(part=str(cylinder))).task
     flat_task = resolve(TrialSpec(part=str(box))).task
     pairs = zip(round_task.phases, flat_task.phases, strict=True)
     changed = [n for (n, p), (_, q) in pairs if p.r_d != q.r_d]
-    assert changed == [slide]
+    assert changed == [side, slide]
     assert not round_footprint(load_part("resin_case_10cm"))
 
 
@@ -368,7 +372,7 @@ def test_the_push_rule_stops_the_slide_sooner_on_each_axis_a_part_tips_over(tmp_
     )
     from drake_kitting.station.fixture import guide_wall_height
 
-    slide = "slide_into_guide_corner_large_cup"
+    slide, side = "slide_into_guide_corner_large_cup", "push_to_guide_side_large_cup"
     task = load_task(paths.task_file("large_suction"))
     assert task.corner_push_axis() == (1, -1.0)
     (stop_x, stop_y), signs, _ = task.corner_push_stops()
@@ -411,9 +415,15 @@ def test_the_push_rule_stops_the_slide_sooner_on_each_axis_a_part_tips_over(tmp_
     small_slide = dict(small_task.phases)[slide]
     assert small_slide.r_d[0] == lib.r_d[0]
     assert abs(small_slide.r_d[0]) / small_slide.K_fh[0][0] == pytest.approx(stop_x / sx_small)
+    # The side push (y alone, first): the same firm axis, met and stopped alike; its x
+    # force-free row (no push on it) unchanged.
+    side_lib, side_got = dict(task.phases)[side], dict(light_task.phases)[side]
+    assert side_got.r_d[1] == got.r_d[1] and side_got.r_d[0] == side_lib.r_d[0] == 0.0
+    assert side_got.K_fh[1] == got.K_fh[1] and side_got.K_fh[0] == side_lib.K_fh[0]
+    assert dict(small_task.phases)[side].K_fh[0] == side_lib.K_fh[0]
     pairs = zip(light_task.phases, heavy_task.phases, strict=True)
     changed = [n for (n, p), (_, q) in pairs if p.K_fh != q.K_fh or p.r_d != q.r_d]
-    assert changed == [slide]
+    assert changed == [side, slide]
     # The light box as an upright cylinder: pushed along the diagonal, both axes alike.
     cylinder = load_part(_box_part(tmp_path, "light_cylinder", 0.06, 0.045, "cylinder"))
     assert round_footprint(cylinder)

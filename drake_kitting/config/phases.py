@@ -129,6 +129,9 @@ class Phase:
       eq. (6) exactly, the pads' push-in only. The tilt term assumes a load centred on the lip;
       a pinched board's edge is not, and a cup held tilted turns on to its limit when the seat
       pushes the board up, so that the term reads a touch-down as a push down.
+    * ``f_hnd_tare_carry``: with ``f_hnd_tare``, the tare is the one the phase before read at
+      its entry, not this phase's: a push continued from that phase keeps its stop (the slide
+      into the corner after the push to the side wall; our addition).
     * ``f_hnd_z_larger``: with ``f_hnd_tare`` and ``f_hnd_tilt``, f_hnd z is the larger of the two
       readings' upward pushes, with and without the tilt term, each relative to its own value at
       phase entry: a touch-down that one of them reads as a push down (a tilted cup turning on to
@@ -218,6 +221,7 @@ class Phase:
     reference: str = field(default="none", metadata={"choices": REFERENCES})
     r_d_frame: str = field(default="world", metadata={"choices": R_D_FRAMES})
     f_hnd_tare: bool = False
+    f_hnd_tare_carry: bool = False
     f_hnd_tilt: bool = True
     f_hnd_z_larger: bool = False
     offset: list[float] = vec(6)
@@ -338,28 +342,40 @@ class Task:
     def with_diagonal_corner_push(self) -> "Task":
         """This task with the suction slides into the guide's corner (``hold_vacuum`` phases
         with ``r_d_frame: place``) pushing along the corner's diagonal: r_d's x and y at their
-        mean magnitude, their signs kept (``controller/handling.py``: the corner-push rule)."""
+        mean magnitude, towards the corner (the signs of :meth:`corner_push_stops`; a slide to
+        one wall then pushes into the corner too) (``controller/handling.py``: the corner-push
+        rule)."""
+
+        stops = self.corner_push_stops()
+        if stops is None:
+            return self
+        signs = stops[1]  # towards the corner, also for a slide that pushes one wall
 
         def diagonal(p):
             m = 0.5 * (abs(p.r_d[0]) + abs(p.r_d[1]))
-            r_d = [math.copysign(m, p.r_d[0]), math.copysign(m, p.r_d[1]), *p.r_d[2:]]
+            r_d = [signs[0] * m, signs[1] * m, *p.r_d[2:]]
             return dataclasses.replace(p, r_d=r_d)
 
         phases = [(n, diagonal(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
     def corner_push_stops(self) -> tuple[tuple[float, float], ...] | None:
-        """((stop_x, stop_y), (sign_x, sign_y), (K_x, K_y)): the stop readings |r_d_i| /
-        K_fh_ii of the task's suction slide into the guide's corner (the first ``hold_vacuum``
-        phase with ``r_d_frame: place`` and a horizontal r_d; 0 for an axis without force
-        gain), r_d's signs (towards which wall each axis pushes) and the force gains K_fh_ii;
-        None if the task has no such slide."""
-        for _, p in self.phases:
-            if corner_slide(p):
-                gain = (p.K_fh[0][0], p.K_fh[1][1])
-                stop = tuple(abs(p.r_d[i]) / gain[i] if gain[i] > 0.0 else 0.0 for i in (0, 1))
-                return stop, tuple(math.copysign(1.0, p.r_d[i]) for i in (0, 1)), gain
-        return None
+        """((stop_x, stop_y), (sign_x, sign_y), (K_x, K_y)): per horizontal axis of the task's
+        suction slides into the guide's corner (``hold_vacuum`` phases with ``r_d_frame:
+        place`` and a horizontal r_d: :func:`corner_slide`), from the last that pushes on that
+        axis (the push the part ends in): its stop reading |r_d_i| / K_fh_ii (0 for an axis
+        without force gain or push), r_d_i's sign (towards which wall it pushes) and the force
+        gain K_fh_ii; None if the task has no such slide."""
+        slides = [p for _, p in self.phases if corner_slide(p)]
+        if not slides:
+            return None
+        stop, sign, gain = [0.0, 0.0], [1.0, 1.0], [0.0, 0.0]
+        for i in (0, 1):
+            p = next((p for p in reversed(slides) if p.r_d[i]), slides[-1])
+            gain[i] = p.K_fh[i][i]
+            stop[i] = abs(p.r_d[i]) / gain[i] if gain[i] > 0.0 else 0.0
+            sign[i] = math.copysign(1.0, p.r_d[i])
+        return tuple(stop), tuple(sign), tuple(gain)
 
     def corner_push_axis(self) -> tuple[int, float] | None:
         """(i, sign): the firm push of the task's suction slide into the guide's corner
@@ -373,25 +389,29 @@ class Task:
         return i, signs[i]
 
     def with_corner_push_scales(self, scales: tuple[float, float]) -> "Task":
-        """This task with the suction slides into the guide's corner (``hold_vacuum`` phases
-        with ``r_d_frame: place``) stopping ``scales[i]`` times sooner on axis i (0 x, 1 y):
-        that row of K_fh times the scale. A firm axis (:meth:`corner_push_axis`) so scaled
-        also meets its wall no faster than the other axis moves: its r_d at the other's
-        magnitude, its K_fh row by the same ratio, the stop unchanged by it
-        (``controller/handling.py``: the push rule)."""
+        """This task with the suction slides into the guide's corner (:func:`corner_slide`)
+        stopping ``scales[i]`` times sooner on axis i (0 x, 1 y): that row of K_fh times the
+        scale, in each slide that pushes on that axis. A firm axis (:meth:`corner_push_axis`)
+        so scaled also meets its wall no faster than the other axis moves (its push's speed,
+        :meth:`corner_push_stops`): its r_d at that magnitude, its K_fh row by the same ratio,
+        the stop unchanged by it (``controller/handling.py``: the push rule)."""
         axis = self.corner_push_axis()
         if axis is None or all(s == 1.0 for s in scales):
             return self
         firm = axis[0]
+        stop, _, gain = self.corner_push_stops()
+        slow = stop[1 - firm] * gain[1 - firm]  # |r_d| of the other axis's push
 
         def firmer(p):
             r_d = list(p.r_d)
             K = [list(row) for row in p.K_fh]
             for i in (0, 1):
+                if not p.r_d[i]:
+                    continue
                 ratio = 1.0
-                if i == firm and scales[i] > 1.0 and abs(p.r_d[1 - i]) < abs(p.r_d[i]):
-                    ratio = abs(p.r_d[1 - i]) / abs(p.r_d[i])
-                    r_d[i] = math.copysign(abs(p.r_d[1 - i]), p.r_d[i])
+                if i == firm and scales[i] > 1.0 and 0.0 < slow < abs(p.r_d[i]):
+                    ratio = slow / abs(p.r_d[i])
+                    r_d[i] = math.copysign(slow, p.r_d[i])
                 K[i] = [scales[i] * ratio * k for k in K[i]]
             return dataclasses.replace(p, r_d=r_d, K_fh=K)
 

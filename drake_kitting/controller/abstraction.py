@@ -579,7 +579,10 @@ class Abstraction(LeafSystem):
         elif p.r_d_frame in (RdFrame.PICK, RdFrame.PLACE):
             given = self._pick if p.r_d_frame == RdFrame.PICK else self._place
             e[_I_RD : _I_RD + 9] = given.Eval(context).rotation().matrix().ravel()
-        e[_I_TARE : _I_TARE + len(f_W)] = f_W
+        if p.f_hnd_tare_carry:  # the phase before's tare (its entry reading) carries on
+            e[_I_TARE : _I_TARE + 6] = old[_I_TARE : _I_TARE + 6]
+        else:
+            e[_I_TARE : _I_TARE + len(f_W)] = f_W
         d.entry[:] = e  # for the latch
         return e
 

@@ -164,6 +164,8 @@ class PhaseParameters:
     r_d_frame: RdFrame
     #: f_hnd is reported relative to its value at phase entry.
     f_hnd_tare: bool
+    #: The tare is the phase before's (phases.py, ``f_hnd_tare_carry``).
+    f_hnd_tare_carry: bool
     #: f_hnd includes the cups' tilt term (phases.py, ``f_hnd_tilt``).
     f_hnd_tilt: bool
     #: f_hnd z is the larger of the tared readings with and without the tilt term
@@ -268,6 +270,7 @@ class PhaseParameters:
             q_d_current=phase.q_d is None,
             r_d_frame=RdFrame[phase.r_d_frame.upper()],
             f_hnd_tare=bool(phase.f_hnd_tare),
+            f_hnd_tare_carry=bool(phase.f_hnd_tare and phase.f_hnd_tare_carry),
             f_hnd_tilt=bool(phase.f_hnd_tilt),
             f_hnd_z_larger=bool(phase.f_hnd_z_larger and phase.f_hnd_tare and phase.f_hnd_tilt),
             eps_arm=float(phase.eps_arm),
@@ -350,6 +353,7 @@ class PhaseParameters:
             q_d_current=True,
             r_d_frame=RdFrame.WORLD,
             f_hnd_tare=False,
+            f_hnd_tare_carry=False,
             f_hnd_z_larger=False,
             use_fh=False,
             use_xa=False,

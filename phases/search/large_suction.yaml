@@ -9,10 +9,10 @@ parameters:
   - {name: transfer_v_max, phases: [approach_place_large_cup], field: v_max, low: 0.6, high: 2.0}
   - {name: transfer_eps_arm, phases: [approach_place_large_cup], field: eps_arm, low: 0.005, high: 0.05, log: true}
   - {name: descend_speed, phases: [descend_to_part_large_cup, descend_to_guide_bottom_large_cup], field: r_d, scale: true, low: 0.5, high: 2.0, log: true}
-  - {name: slide_speed, phases: [slide_into_guide_corner_large_cup], field: r_d, scale: true, low: 0.5, high: 2.0, log: true}
-  - {name: slide_force_gain, phases: [slide_into_guide_corner_large_cup], field: K_fh, scale: true, low: 0.5, high: 2.0, log: true}
-  - {name: slide_eps_arm, phases: [slide_into_guide_corner_large_cup], field: eps_arm, low: 0.006, high: 0.03, log: true}
-  - {name: slide_settle_time, phases: [slide_into_guide_corner_large_cup], field: settle_time, low: 0.01, high: 0.1, log: true}
+  - {name: slide_speed, phases: [push_to_guide_side_large_cup, slide_into_guide_corner_large_cup], field: r_d, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: slide_force_gain, phases: [push_to_guide_side_large_cup, slide_into_guide_corner_large_cup], field: K_fh, scale: true, low: 0.5, high: 2.0, log: true}
+  - {name: slide_eps_arm, phases: [push_to_guide_side_large_cup, slide_into_guide_corner_large_cup], field: eps_arm, low: 0.006, high: 0.03, log: true}
+  - {name: slide_settle_time, phases: [push_to_guide_side_large_cup, slide_into_guide_corner_large_cup], field: settle_time, low: 0.01, high: 0.1, log: true}
   - {name: view_gain, phases: [view_part_large_cup, approach_pick_by_view_large_cup], field: K_xa, scale: true, low: 0.7, high: 2.5, log: true}
   - {name: view_d_max, phases: [view_part_large_cup, approach_pick_by_view_large_cup], field: d_max, low: 0.0, high: 15.0}
   - {name: align_settle_time, phases: [align_to_part], field: settle_time, low: 0.01, high: 0.08, log: true}

@@ -8,6 +8,7 @@ phases:
   - lift_large_cup
   - approach_place_large_cup
   - descend_to_guide_bottom_large_cup
+  - push_to_guide_side_large_cup
   - slide_into_guide_corner_large_cup
   - release_suction
   - retreat

@@ -1,3 +1,5 @@
+# push_to_guide_side_large_cup (session 21: the -y wall first) takes the tuned slide's speed, gains and goal, as
+# phases/search/large_suction.yaml now moves both; the figures below were tuned on the one-push slide.
 description: 'drake-kitting tune, configuration 7: cycle p95 3.448 s, error p95 0.264 mm, success 100.0
   % on the tuning draws'
 tuned_on:
@@ -44,6 +46,17 @@ phases:
     r_d: [0.0, 0.0, -0.08755782842776602, 0.0, 0.0, 0.0]
   descend_to_guide_bottom_large_cup:
     r_d: [0.0, 0.0, -0.13133674264164902, 0.0, 0.0, 0.0]
+  push_to_guide_side_large_cup:
+    r_d: [0.0, -0.05500112507205641, -0.0013750281268014102, 0.0, 0.0, 0.0]
+    K_fh:
+    - [0.3616117884104301, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.2892894307283441, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.036161178841043015, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    - [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    eps_arm: 0.009509351608872674
+    settle_time: 0.017769591124549955
   slide_into_guide_corner_large_cup:
     r_d: [-0.027500562536028204, -0.05500112507205641, -0.0013750281268014102, 0.0, 0.0, 0.0]
     K_fh:
