@@ -515,6 +515,18 @@ phases:
     # Push-in only (eq. (6) exactly; task pinch_3_wall_by_wall): the tilt term reads the PCB's
     # touch-down as a push down; the heavy parts need it (docs/design_notes.md).
     f_hnd_tilt: false
+  descend_to_guide_bottom_by_slowdown_pinch_3:
+    <<: *guide_bottom_pinch
+    description: lower the held part until it rests on the seat's bottom, the touch-down read as
+      the arm's slowdown too (task pinch_3_wall_by_wall_upright)
+    # The larger of the two readings (the anchor's) and ε_arm 10 mm/s: the free descent runs at
+    # K_xa 6.5 mm = 65 mm/s, so the phase ends as the arm slows at the touch-down even where the
+    # pads' push-in reads it only by its vertical share, sin|flex| (0.10-0.16 at 23-29 mm
+    # pinches): read by the push-in only, with ε_arm 3 mm/s, the arm drove on and the pads slid
+    # 5-8 mm up narrow parts' faces, the fingertips below the walls' tops (docs/design_notes.md,
+    # sessions 20-21). The place rule (controller/handling.py) gives it to parts whose pads meet
+    # their faces more upright than the PCB's (-29.6°), which keeps the push-in-only descent.
+    eps_arm: 0.01
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch
     description: push towards the guide's corner, 1 mm over the seat's bottom, until it stops
@@ -564,7 +576,10 @@ phases:
     K_xa: [10, 0, 10, 8, 8, 8]
     # Row y: y-y 0.25 (the push ends by the arm's creep at the wall), y-z 0.1: the brake of
     # slide_along_guide_side_over_floor_pinch_3 (the wall rolls the part about the pinch axis,
-    # which the pads do not sense; the roll lifts its centre and reads as f_hnd z).
+    # which the pads do not sense; the roll lifts its centre and reads as f_hnd z). Tuned on the
+    # PCB; the lift-brake rule (controller/handling.py) raises it up to 0.2 for a part whose pads
+    # meet its faces more upright, which read a vertical load less. At 0.2 the PCB's free slide
+    # read the hold on the x wall as f_hnd z 0.15 and ran below ε_arm, 7 mm short (session 21).
     K_fh:
       - [0, 0, 0, 0, 0, 0]
       - [0, 0.25, 0.1, 0, 0, 0]

@@ -4,6 +4,7 @@ acceleration, from the part's data."""
 import math
 import re
 
+import numpy as np
 import pytest
 
 from drake_kitting import paths
@@ -165,29 +166,32 @@ def test_the_pinch_axis_rule_turns_the_task_of_parts_pinched_across_y():
     assert pcb["slide_to_guide_side_pinch_3"].r_d[0:2] == [-0.05, 0.0]
 
 
-def _standoff_part(tmp_path, standoff: float):
-    """A 60 x 40 x 6 mm block on four 3 mm standoffs ``standoff`` [m] tall, pinched across x."""
+def _standoff_part(tmp_path, standoff: float, width: float | None = None):
+    """A 60 x 40 x 6 mm block on four 3 mm standoffs ``standoff`` [m] tall, pinched across x;
+    with ``width`` [m], a 60 mm x ``width`` block pinched across its width (grasp yaw 90°)."""
     import yaml
 
     from drake_kitting.config.part import load_part as load
 
     board_z = standoff + 0.003
+    across = 0.04 if width is None else width
     legs = [
         {"shape": "cylinder", "size": [0.003, standoff], "pose": [x, y, standoff / 2, 0, 0, 0]}
         for x in (-0.027, 0.027)
-        for y in (-0.017, 0.017)
+        for y in (-(across / 2 - 0.003), across / 2 - 0.003)
     ]
-    name = f"standoff_{standoff * 1e3:.0f}"
+    name = f"standoff_{standoff * 1e3:.0f}_{across * 1e3:.0f}"
     data = {
         "name": name,
         "grasp_method": "pinch_3",
         "mass": 0.05,
         "geometry": [
-            {"shape": "box", "size": [0.06, 0.04, 0.006], "pose": [0, 0, board_z, 0, 0, 0]}
+            {"shape": "box", "size": [0.06, across, 0.006], "pose": [0, 0, board_z, 0, 0, 0]}
         ]
         + legs,
         "grasp_point": [0.0, 0.0, board_z],
-        "grasp_width": 0.06,
+        "grasp_width": 0.06 if width is None else width,
+        "grasp_yaw_deg": 0.0 if width is None else 90.0,
         "visual_feature": {"kind": "color_blob", "color_rgb": [230, 115, 25]},
     }
     path = tmp_path / f"{name}.yaml"
@@ -196,8 +200,10 @@ def _standoff_part(tmp_path, standoff: float):
 
 
 def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_path):
-    """Pinched faces that begin above the guide's 6 mm walls: one wall at a time, low; faces
-    that reach the seat: risen over the walls."""
+    """Pinched faces that begin above the guide's 6 mm walls: one wall at a time, low (the
+    descent also ending at the arm's slowdown where the pads meet the faces more upright than
+    the PCB's, so that their push-in reads the touch-down less); faces that reach the seat:
+    risen over the walls."""
     from drake_kitting.config.part import pinched_face_bottom
     from drake_kitting.controller.handling import pinch_3_place_task
     from drake_kitting.station.fixture import guide_wall_height
@@ -206,13 +212,76 @@ def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_pat
     tall, short = _standoff_part(tmp_path, 0.012), _standoff_part(tmp_path, 0.004)
     assert pinched_face_bottom(tall) == pytest.approx(0.012, abs=0.001)
     assert pinched_face_bottom(short) == pytest.approx(0.004, abs=0.001)
-    assert part_task_path(tall).stem == "pinch_3_wall_by_wall"
+    assert part_task_path(tall).stem == "pinch_3_wall_by_wall_upright"  # 60 mm: flex -25°
     assert part_task_path(short).stem == "pinch_3"
     assert pinch_3_place_task(None, 0.006) == "pinch_3"
+    assert pinch_3_place_task(0.012, 0.006) == "pinch_3_wall_by_wall"  # flex not known
+    assert pinch_3_place_task(0.012, 0.006, math.radians(-29.6)) == "pinch_3_wall_by_wall"
+    assert pinch_3_place_task(0.012, 0.006, math.radians(-10.0)) == "pinch_3_wall_by_wall_upright"
+    upright = dict(load_task(paths.task_file("pinch_3_wall_by_wall_upright")).phases)
+    descent = upright["descend_to_guide_bottom_by_slowdown_pinch_3"]
+    assert descent.f_hnd_tilt and descent.f_hnd_z_larger and descent.eps_arm == 0.01
+    pushed = dict(load_task(paths.task_file("pinch_3_wall_by_wall")).phases)
+    assert not pushed["descend_to_guide_bottom_by_push_pinch_3"].f_hnd_tilt
     for name, task in (("pcb", "pinch_3_wall_by_wall"), ("steel_bracket", "pinch_3")):
         part = load_part(name)
         assert not part.task and part_task_path(part).stem == task
     assert pinched_face_bottom(load_part("resin_case_10cm")) is None  # not a pinch
+
+
+def test_the_lift_brake_rule_keeps_the_brake_per_newton_of_vertical_load(tmp_path):
+    """The low place's slide along the wall is braked by f_hnd z (K_fh row y, column z), which
+    the pads read through their normals' vertical share, sin|flex|: the PCB, on which the
+    library's brake is tuned, keeps it; a narrow block on standoffs, whose nearly upright pads
+    read a vertical load 5 times less, gets the firmer brake (K_fh sin|flex| the library's, at
+    most S_BRAKE times it). Only the brake entries of the low place's slide change."""
+    from drake_kitting.controller.handling import (
+        LIFT_BRAKE_FLEX,
+        LIFT_BRAKE_MAX_SCALE,
+        lift_brake_scale,
+    )
+    from drake_kitting.kitting.part_family import pinch_contact_flex
+    from drake_kitting.kitting.trial import TrialSpec, lift_brake_scale_for, resolve
+
+    low = load_task(paths.task_file("pinch_3_wall_by_wall"))
+    slide = "slide_along_guide_side_pinch_3"
+    library = dict(low.phases)[slide].K_fh
+    assert library[1][2] == pytest.approx(0.1)
+    # The rule: the brake per newton of vertical load kept, clipped to [1, S_BRAKE].
+    assert lift_brake_scale(-LIFT_BRAKE_FLEX) == pytest.approx(1.0)
+    assert lift_brake_scale(math.radians(-45.0)) == 1.0
+    assert lift_brake_scale(math.radians(-3.0)) == LIFT_BRAKE_MAX_SCALE == 2.0
+    flex = math.radians(-20.0)
+    assert lift_brake_scale(flex) * math.sin(-flex) == pytest.approx(math.sin(LIFT_BRAKE_FLEX))
+    # The PCB (70 mm across: flex -29.6°, just beyond the reference) keeps the library's brake.
+    pcb = load_part("pcb")
+    assert pinch_contact_flex("pinch_3", 70.0) == pytest.approx(math.radians(-29.6), abs=0.005)
+    assert lift_brake_scale_for(pcb, low) == 1.0
+    pcb_task = resolve(TrialSpec(part="pcb")).task
+    assert pcb_task.name == "pinch_3_wall_by_wall"  # the push-in-only descent, as before
+    assert dict(pcb_task.phases)[slide].K_fh == library
+    # A block 25 mm across on 10 mm standoffs (pinched across the seat's y, so its slide along
+    # the wall runs along x: the brake is row x's): twice the brake, every other gain kept.
+    narrow = _standoff_part(tmp_path, 0.010, width=0.025)
+    assert part_task_path(narrow).stem == "pinch_3_wall_by_wall_upright"
+    assert lift_brake_scale_for(narrow, low) == LIFT_BRAKE_MAX_SCALE
+    phases = resolve(TrialSpec(part=narrow.name), part=narrow).task.phases
+    turned = load_task(paths.task_file("pinch_3_wall_by_wall_upright")).with_pinch_axis_along_y()
+    K = dict(turned.phases)[slide].K_fh
+    assert K[0][2] == pytest.approx(0.1)
+    braked = [
+        [2.0 * k if (i, j) == (0, 2) else k for j, k in enumerate(row)] for i, row in enumerate(K)
+    ]
+    assert np.allclose(dict(phases)[slide].K_fh, braked)
+    for (name, p), (_, q) in zip(phases, turned.phases, strict=True):
+        if name != slide:
+            assert p.K_fh == q.K_fh, name
+    # The risen place (faces that reach the seat) keeps the library's brake.
+    risen = _standoff_part(tmp_path, 0.003, width=0.025)
+    assert part_task_path(risen).stem == "pinch_3"
+    over_floor = "slide_along_guide_side_over_floor_pinch_3"
+    kept = dict(resolve(TrialSpec(part=risen.name), part=risen).task.phases)[over_floor].K_fh
+    assert kept == dict(PINCH_3.with_pinch_axis_along_y().phases)[over_floor].K_fh
 
 
 def test_the_risen_place_slides_the_part_low_on_the_walls_with_the_fingertips_over_them():

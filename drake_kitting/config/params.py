@@ -65,6 +65,11 @@ class HandlingRules:
     push_tip_force: float = num(1.2, positive=True)
     #: The push rule's largest multiple of the slide's firm-axis force gain (a steady loop).
     push_max_scale: float = num(2.5, min=1.0)
+    #: The lift-brake rule's reference flex [rad]: the 3-finger pinch's contact flex at which the
+    #: library's brake is tuned (just below the PCB's −29.6°, 0.517 rad, which keeps it).
+    lift_brake_flex: float = num(0.51, positive=True, max=1.5)
+    #: The lift-brake rule's largest multiple of the library's brake (a steady loop).
+    lift_brake_max_scale: float = num(2.0, min=1.0)
 
 
 @dataclass

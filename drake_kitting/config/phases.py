@@ -418,6 +418,28 @@ class Task:
         phases = [(n, firmer(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_lift_brake_scale(self, scale: float) -> "Task":
+        """This task with the lift brake of its pinch slides in the place's frame (phases with
+        ``r_d_frame: place`` that hold no vacuum) times ``scale``: the K_fh entries by which
+        f_hnd z brakes a horizontal push (rows x and y, column z), whichever of x and y the
+        slide runs along (``controller/handling.py``: the lift-brake rule)."""
+        if scale == 1.0:
+            return self
+
+        def braked(p):
+            K = [list(row) for row in p.K_fh]
+            for i in (0, 1):
+                K[i][2] *= scale
+            return dataclasses.replace(p, K_fh=K)
+
+        phases = [
+            (n, braked(p))
+            if p.r_d_frame == "place" and not p.hold_vacuum and any(p.K_fh[i][2] for i in (0, 1))
+            else (n, p)
+            for n, p in self.phases
+        ]
+        return Task(name=self.name, phases=phases, file=self.file)
+
     def with_hold_acceleration(self, a: float) -> "Task":
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no

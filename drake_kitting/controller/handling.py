@@ -2,7 +2,8 @@
 
 The phase library is one for every part; these rules adapt its phases to a part's mass, centre
 of mass, friction and grasp, so that a new part needs its data only (the pinch-axis rule is
-:func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`).
+:func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`, its slide's
+brake :func:`lift_brake_scale`).
 
 **The corner-push rule** (suction, the place by guide contact). The library's slide into the
 guide's corner pushes towards the −y wall twice as fast as towards −x, so that a part with flat
@@ -105,6 +106,45 @@ timed out 5 of seed 15000's 50 parts and lost 2 seals that the library seats, an
 at 4× landed 1.17 mm off (0.31 at 2.5×); the slow axis (x) made firmer too rang (K_fh 2.0: a
 0.44 s limit cycle, the slide timed out) or made the failures worse. Our addition; the paper
 pushes its box at fixed gains.
+
+**The lift-brake rule** (3-finger pinch, the low place's slide along the wall). The slide
+along the side wall (``slide_along_guide_side_pinch_3``, of the low place's two tasks) pushes
+the part at the pads, h_p over the seat, along the wall across the pinch axis into the other
+wall. That wall meets the part's standoffs or feet below its 6 mm top, and the push's moment
+F (h_p − h_c) about that contact (h_c ≤ h_w) rolls the part about the pinch axis, which the
+pads do not sense: the roll lifts its centre and the hand (the slide's z yields), read as
+f_hnd z. Eq. (1)'s force term on the slide's axis, v_y = r_d,y + K_fh,yy f_y + K_fh,yz f_z,
+stops the push at the lift reading f_z* = |r_d,y| / K_fh,yz (the brake): the firmer the brake,
+the sooner the roll stops the push (seed 17000's 009 with the slowdown descent: at the library's
+0.1 rolled 6.6° and 7 mm up the wall, f_z 0.44 < f_z* 0.5; at 0.2 seated). But f_z is eq.
+(6)'s vertical share of the pads' push-in, and every push-in along the pinch axis has that
+share: the slide also holds
+the part δ = |r_d,x| / K_xa,x = 0.5 mm into the wall across the pinch axis, which the pads read
+as f_x,hold ≈ k_p δ cos φ / 2 and as
+
+    f_z,hold ≈ k_p δ sin|φ| / 2
+
+(φ the fingers' flex at contact: the pads' normals tilt with it; one cup on one face, two on
+the other, averaged over the six), present through the whole free slide. The push then runs at
+|r_d,y| − K_fh,yz f_z,hold, and below ε_arm the goal judgement reads it as rest: the PCB
+(φ = −29.6°, f_x 0.31 and f_z 0.15 read) at K_fh,yz 0.2 slid at 20 mm/s against ε_arm 30 and the
+slide ended 7 mm short of the wall (docs/design_notes.md, session 21). Both sides of the brake
+scale with sin|φ|: the lift of a roll is read through the same vertical share as the hold. So
+the rule keeps the brake per newton of vertical load on the pads, K_fh,yz sin|φ|, at the
+library's at the reference flex φ_ref (just below the PCB's, on which the library's 0.1 is
+tuned, so the PCB keeps it): the slide's brake row times
+
+    s = clip(sin φ_ref / sin|φ|, 1, S_BRAKE)
+
+(``Task.with_lift_brake_scale``; s > 1 exactly where the place rule gives the upright task,
+:func:`pinch_3_place_task`). A narrow pinch, whose pads stand nearly upright (23-29 mm:
+sin|φ| 0.10-0.16), reads the roll's lift and the hold 3-5 times less than the PCB: it gets the
+firmer brake, and its free slide stays as far above ε_arm as the PCB's. S_BRAKE = 2 (0.2, the
+brake measured on seeds 15000 and 17000; a firmer one is not measured) bounds the loop's gain.
+A part pinched as wide as the PCB keeps the library's brake, and with it the roll the
+wall may give it at the Experiment-2 errors (seed 17000's 009, 73 mm: docs/design_notes.md).
+Only the low place's slide is adapted: the risen place's (``pinch_3``) keeps the library's.
+Our addition; the paper's K_fh is set per phase by hand.
 """
 
 from __future__ import annotations
@@ -133,6 +173,15 @@ A_MIN, A_MAX = RULES.a_min, RULES.a_max
 #: firm-axis force gain.
 PUSH_TIP_FORCE = RULES.push_tip_force
 PUSH_MAX_SCALE = RULES.push_max_scale
+#: The lift-brake rule's reference flex [rad] (just below the PCB's −29.6°: the PCB keeps the
+#: library's brake) and its largest multiple of the library's brake.
+LIFT_BRAKE_FLEX = RULES.lift_brake_flex
+LIFT_BRAKE_MAX_SCALE = RULES.lift_brake_max_scale
+#: The 3-finger low place's tasks (:func:`pinch_3_place_task`: the PCB's, and that of parts whose
+#: pads meet their faces more upright), whose slide along the wall the lift-brake rule adapts.
+LOW_PLACE_TASK = "pinch_3_wall_by_wall"
+LOW_PLACE_UPRIGHT_TASK = "pinch_3_wall_by_wall_upright"
+LOW_PLACE_TASKS = (LOW_PLACE_TASK, LOW_PLACE_UPRIGHT_TASK)
 
 
 def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:
@@ -237,10 +286,16 @@ def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:
     return abs(math.sin(yaw)) > abs(math.cos(yaw))
 
 
-def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
+def pinch_3_place_task(
+    face_bottom: float | None,
+    wall_height: float,
+    contact_flex: float | None = None,
+    rules: HandlingRules = RULES,
+) -> str:
     """The 3-finger place rule (guide contact): the task that places a part whose pinched faces
     begin ``face_bottom`` [m] over its bottom (``config.part.pinched_face_bottom``) in a guide
-    whose walls are ``wall_height`` [m] tall.
+    whose walls are ``wall_height`` [m] tall, the fingers meeting its faces at ``contact_flex``
+    [rad] (None: not known).
 
     Faces that begin above the walls (a board or block on standoffs) leave only the standoffs or
     feet to meet the walls: placed low, one wall at a time (``pinch_3_wall_by_wall``, the PCB's
@@ -248,7 +303,31 @@ def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
     6 mm) they go over the walls too (measured on seed 2000's generated parts: not seated 3–57
     mm; placed low, 3 of 5 seated). Faces that reach the seat, with the
     fingertips beside them 6–8 mm over the part's bottom, ride on the walls' tops if kept low, so
-    they are risen (``pinch_3``; docs/design_notes.md)."""
+    they are risen (``pinch_3``; docs/design_notes.md).
+
+    Placed low, the descent ends at the touch-down, which the pads' push-in reads through its
+    vertical share sin|φ| (eq. (6): the pads' normals tilt with the fingers' flex φ). Pads that
+    meet the faces more upright than at the lift-brake rule's reference flex φ_ref (the PCB's,
+    sin 0.49; a 23–29 mm pinch's 0.10–0.16) read it 3–5 times less, and the arm drove on 5–8 mm
+    with the pads sliding up the faces: those parts get ``pinch_3_wall_by_wall_upright``, whose
+    descent also reads the tilt term (the larger reading) and ends at the arm's slowdown
+    (docs/design_notes.md, sessions 20–21)."""
     if face_bottom is not None and face_bottom > wall_height:
-        return "pinch_3_wall_by_wall"
+        if contact_flex is not None and abs(math.sin(contact_flex)) < math.sin(
+            rules.lift_brake_flex
+        ):
+            return LOW_PLACE_UPRIGHT_TASK
+        return LOW_PLACE_TASK
     return "pinch_3"
+
+
+def lift_brake_scale(contact_flex: float, rules: HandlingRules = RULES) -> float:
+    """s, the multiple of the low place's lift brake (the K_fh entries that brake the slide
+    along the wall by f_hnd z) for a 3-finger pinch whose fingers meet the part's faces at
+    ``contact_flex`` [rad] (the lift-brake rule, with ``rules``' constants): the brake per
+    newton of vertical load on the pads, K_fh sin|φ|, kept at the library's at φ_ref."""
+    share = abs(math.sin(contact_flex))
+    reference = math.sin(rules.lift_brake_flex)
+    if share <= 0.0:
+        return rules.lift_brake_max_scale
+    return min(max(reference / share, 1.0), rules.lift_brake_max_scale)

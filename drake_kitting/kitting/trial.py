@@ -48,15 +48,19 @@ from drake_kitting.controller.diagram import (
 )
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
+    LOW_PLACE_TASK,
+    LOW_PLACE_TASKS,
     RULES,
     corner_push_scale,
     hold_acceleration,
+    lift_brake_scale,
     pinch_3_place_task,
     pinch_across_seat_y,
     squeeze_scale,
 )
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
 from drake_kitting.kitting.mark_view import MarkView, mark_view, with_mark_view
+from drake_kitting.kitting.part_family import pinch_contact_flex
 from drake_kitting.kitting.scoring import (
     ANGLE_TOLERANCE_DEG,
     POSITION_TOLERANCE_MM,
@@ -91,14 +95,24 @@ def task_path(grasp_method: str) -> Path:
     return task_file(grasp_method)
 
 
-def part_task_path(part: PartSpec) -> Path:
+def part_task_path(part: PartSpec, rules: HandlingRules = RULES) -> Path:
     """The task file that kits ``part``: its ``task``, else its grasp method's (for a 3-finger
     pinch, the place rule's choice from its pinched faces and the guide's walls)."""
     if part.task:
         return task_path(part.task)
     if part.grasp_method == "pinch_3":
-        return task_path(pinch_3_place_task(pinched_face_bottom(part), guide_wall_height()))
+        flex = pinch_3_contact_flex(part, load_task(task_path(LOW_PLACE_TASK)), rules)
+        face_bottom = pinched_face_bottom(part)
+        return task_path(pinch_3_place_task(face_bottom, guide_wall_height(), flex, rules))
     return task_path(part.grasp_method)
+
+
+def pinch_3_contact_flex(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> float | None:
+    """The fingers' flex [rad] where a 3-finger pinch's pads, pushed in by ``task``'s squeeze
+    times the part's (the squeeze rule's), meet faces ``grasp_width`` apart; None without one."""
+    if part.grasp_method != "pinch_3" or not part.grasp_width:
+        return None
+    return pinch_contact_flex("pinch_3", part.grasp_width * 1e3, grip_scale(task, part, rules))
 
 
 @dataclass
@@ -355,6 +369,14 @@ def corner_push_scales_for(
     return scales[0], scales[1]
 
 
+def lift_brake_scale_for(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> float:
+    """The lift-brake rule (``controller/handling.py``) for a 3-finger part placed low: from the
+    fingers' flex where their pads, pushed in by the task's squeeze times the part's (the squeeze
+    rule's), meet faces ``grasp_width`` apart; 1 for a part of another grasp method."""
+    flex = pinch_3_contact_flex(part, task, rules)
+    return 1.0 if flex is None else lift_brake_scale(flex, rules)
+
+
 @dataclass
 class TrialInputs:
     """A trial's inputs, loaded and checked once (:func:`resolve`): what :func:`build_trial`
@@ -385,11 +407,15 @@ def resolve(
     field; ``scenario_file`` and ``faults_source`` (file, field) name where the scenario's and
     the spec's faults came from."""
     part = part or load_part(spec.part)
-    task = task or load_task(spec.task or part_task_path(part))
+    rules = RULES if spec.params is None else spec.params.rules
+    task = task or load_task(spec.task or part_task_path(part, rules))
     scenario = _scenario_for(spec, part)
-    rules = RULES
     if spec.params is not None:
-        task, rules = spec.params.apply(task), spec.params.rules
+        task = spec.params.apply(task)
+    if part.grasp_method == "pinch_3" and task.name in LOW_PLACE_TASKS:
+        # The lift-brake rule, from the flex at the task's squeeze times the part's: before the
+        # squeeze is scaled into the task (handling.py).
+        task = task.with_lift_brake_scale(lift_brake_scale_for(part, task, rules))
     # Eq. (5)'s metres per pixel from the nominal camera (a calibration error, the camera's
     # focal_scale, is the truth's: the controller does not know it).
     task = task.with_view_pixel_scale(scenario.camera.nominal_focal_px())
