@@ -518,14 +518,14 @@ phases:
   descend_to_guide_bottom_by_slowdown_pinch_3:
     <<: *guide_bottom_pinch
     description: lower the held part until it rests on the seat's bottom, the touch-down read as
-      the arm's slowdown too (task pinch_3_wall_by_wall_upright)
+      the arm's slowdown too (task pinch_3_wall_by_wall, for pads meeting the faces upright)
     # The larger of the two readings (the anchor's) and ε_arm 10 mm/s: the free descent runs at
     # K_xa 6.5 mm = 65 mm/s, so the phase ends as the arm slows at the touch-down even where the
     # pads' push-in reads it only by its vertical share, sin|flex| (0.10-0.16 at 23-29 mm
     # pinches): read by the push-in only, with ε_arm 3 mm/s, the arm drove on and the pads slid
     # 5-8 mm up narrow parts' faces, the fingertips below the walls' tops (docs/design_notes.md,
-    # sessions 20-21). The place rule (controller/handling.py) gives it to parts whose pads meet
-    # their faces more upright than the PCB's (-29.6°), which keeps the push-in-only descent.
+    # sessions 20-21). The upright-descent rule (controller/handling.py) swaps it in for the
+    # push-in-only descent where the pads meet the faces more upright than the PCB's (-29.6°).
     eps_arm: 0.01
   slide_into_guide_corner_pinch_3: &guide_corner_pinch
     <<: *lift_pinch

@@ -200,10 +200,8 @@ def _standoff_part(tmp_path, standoff: float, width: float | None = None):
 
 
 def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_path):
-    """Pinched faces that begin above the guide's 6 mm walls: one wall at a time, low (the
-    descent also ending at the arm's slowdown where the pads meet the faces more upright than
-    the PCB's, so that their push-in reads the touch-down less); faces that reach the seat:
-    risen over the walls."""
+    """Pinched faces that begin above the guide's 6 mm walls: one wall at a time, low; faces
+    that reach the seat: risen over the walls."""
     from drake_kitting.config.part import pinched_face_bottom
     from drake_kitting.controller.handling import pinch_3_place_task
     from drake_kitting.station.fixture import guide_wall_height
@@ -212,21 +210,60 @@ def test_the_place_rule_places_parts_on_standoffs_low_and_the_rest_risen(tmp_pat
     tall, short = _standoff_part(tmp_path, 0.012), _standoff_part(tmp_path, 0.004)
     assert pinched_face_bottom(tall) == pytest.approx(0.012, abs=0.001)
     assert pinched_face_bottom(short) == pytest.approx(0.004, abs=0.001)
-    assert part_task_path(tall).stem == "pinch_3_wall_by_wall_upright"  # 60 mm: flex -25°
+    assert part_task_path(tall).stem == "pinch_3_wall_by_wall"
     assert part_task_path(short).stem == "pinch_3"
     assert pinch_3_place_task(None, 0.006) == "pinch_3"
-    assert pinch_3_place_task(0.012, 0.006) == "pinch_3_wall_by_wall"  # flex not known
-    assert pinch_3_place_task(0.012, 0.006, math.radians(-29.6)) == "pinch_3_wall_by_wall"
-    assert pinch_3_place_task(0.012, 0.006, math.radians(-10.0)) == "pinch_3_wall_by_wall_upright"
-    upright = dict(load_task(paths.task_file("pinch_3_wall_by_wall_upright")).phases)
-    descent = upright["descend_to_guide_bottom_by_slowdown_pinch_3"]
-    assert descent.f_hnd_tilt and descent.f_hnd_z_larger and descent.eps_arm == 0.01
-    pushed = dict(load_task(paths.task_file("pinch_3_wall_by_wall")).phases)
-    assert not pushed["descend_to_guide_bottom_by_push_pinch_3"].f_hnd_tilt
+    assert pinch_3_place_task(0.012, 0.006) == "pinch_3_wall_by_wall"
+    assert pinch_3_place_task(0.004, 0.006) == "pinch_3"
     for name, task in (("pcb", "pinch_3_wall_by_wall"), ("steel_bracket", "pinch_3")):
         part = load_part(name)
         assert not part.task and part_task_path(part).stem == task
     assert pinched_face_bottom(load_part("resin_case_10cm")) is None  # not a pinch
+
+
+def test_the_upright_descent_rule_swaps_the_low_places_descent_where_the_pads_stand_upright(
+    tmp_path,
+):
+    """The low place's descent reads the touch-down by the pads' push-in only; where the pads
+    meet the faces more upright than at φ_ref (their push-in reads it less), the library's
+    descent that also ends at the arm's slowdown replaces it, under its own name. The PCB keeps
+    the push-in-only descent."""
+    from drake_kitting.config.params import params_from_data
+    from drake_kitting.config.phases import load_phase_library
+    from drake_kitting.controller.handling import (
+        LIFT_BRAKE_FLEX,
+        LOW_PLACE_DESCENT,
+        UPRIGHT_DESCENT,
+        upright_pads,
+    )
+    from drake_kitting.kitting.trial import TrialSpec, resolve
+
+    assert upright_pads(math.radians(-10.0)) and upright_pads(-0.99 * LIFT_BRAKE_FLEX)
+    assert not upright_pads(math.radians(-29.6))  # the PCB's flex
+    assert not upright_pads(None)  # flex not known
+    library = load_phase_library()
+    pushed, slowed = library[LOW_PLACE_DESCENT], library[UPRIGHT_DESCENT]
+    assert not pushed.f_hnd_tilt and pushed.eps_arm == 0.003
+    assert slowed.f_hnd_tilt and slowed.f_hnd_z_larger and slowed.eps_arm == 0.01
+    low = load_task(paths.task_file("pinch_3_wall_by_wall"))
+    assert low.with_phase_swapped("no_such_phase", UPRIGHT_DESCENT, library) is low
+    # A 60 mm block on standoffs (flex -25°): the slowdown descent, where the push-in one was.
+    tall = _standoff_part(tmp_path, 0.012)
+    task = resolve(TrialSpec(part=tall.name), part=tall).task
+    assert task.name == "pinch_3_wall_by_wall"
+    assert task.phase_names == [
+        UPRIGHT_DESCENT if n == LOW_PLACE_DESCENT else n for n in low.phase_names
+    ]
+    descent = dict(task.phases)[UPRIGHT_DESCENT]
+    assert descent.f_hnd_tilt and descent.eps_arm == 0.01
+    # Swapped before the overlay: an overlay's values for the swapped-in phase apply to it.
+    overlay = params_from_data({"phases": {UPRIGHT_DESCENT: {"eps_arm": 0.02}}}, "<overlay>")
+    tuned = resolve(TrialSpec(part=tall.name, params=overlay), part=tall).task
+    assert dict(tuned.phases)[UPRIGHT_DESCENT].eps_arm == 0.02
+    # The PCB (-29.6°) keeps the push-in-only descent, as loaded.
+    pcb = dict(resolve(TrialSpec(part="pcb")).task.phases)
+    assert UPRIGHT_DESCENT not in pcb
+    assert pcb[LOW_PLACE_DESCENT] == dict(low.phases)[LOW_PLACE_DESCENT]
 
 
 def test_the_lift_brake_rule_keeps_the_brake_per_newton_of_vertical_load(tmp_path):
@@ -235,9 +272,12 @@ def test_the_lift_brake_rule_keeps_the_brake_per_newton_of_vertical_load(tmp_pat
     library's brake is tuned, keeps it; a narrow block on standoffs, whose nearly upright pads
     read a vertical load 5 times less, gets the firmer brake (K_fh sin|flex| the library's, at
     most S_BRAKE times it). Only the brake entries of the low place's slide change."""
+    from drake_kitting.config.phases import load_phase_library
     from drake_kitting.controller.handling import (
         LIFT_BRAKE_FLEX,
         LIFT_BRAKE_MAX_SCALE,
+        LOW_PLACE_DESCENT,
+        UPRIGHT_DESCENT,
         lift_brake_scale,
     )
     from drake_kitting.kitting.part_family import pinch_contact_flex
@@ -258,15 +298,23 @@ def test_the_lift_brake_rule_keeps_the_brake_per_newton_of_vertical_load(tmp_pat
     assert pinch_contact_flex("pinch_3", 70.0) == pytest.approx(math.radians(-29.6), abs=0.005)
     assert lift_brake_scale_for(pcb, low) == 1.0
     pcb_task = resolve(TrialSpec(part="pcb")).task
-    assert pcb_task.name == "pinch_3_wall_by_wall"  # the push-in-only descent, as before
+    assert pcb_task.name == "pinch_3_wall_by_wall"
+    assert pcb_task.phase_names == low.phase_names  # the push-in-only descent, as before
     assert dict(pcb_task.phases)[slide].K_fh == library
     # A block 25 mm across on 10 mm standoffs (pinched across the seat's y, so its slide along
-    # the wall runs along x: the brake is row x's): twice the brake, every other gain kept.
+    # the wall runs along x: the brake is row x's): the descent that ends at the arm's slowdown
+    # (the upright-descent rule) and twice the brake, every other gain kept.
     narrow = _standoff_part(tmp_path, 0.010, width=0.025)
-    assert part_task_path(narrow).stem == "pinch_3_wall_by_wall_upright"
+    assert part_task_path(narrow).stem == "pinch_3_wall_by_wall"
     assert lift_brake_scale_for(narrow, low) == LIFT_BRAKE_MAX_SCALE
-    phases = resolve(TrialSpec(part=narrow.name), part=narrow).task.phases
-    turned = load_task(paths.task_file("pinch_3_wall_by_wall_upright")).with_pinch_axis_along_y()
+    narrow_task = resolve(TrialSpec(part=narrow.name), part=narrow).task
+    phases = narrow_task.phases
+    descent = dict(phases)[UPRIGHT_DESCENT]
+    assert descent.f_hnd_tilt and descent.f_hnd_z_larger and descent.eps_arm == 0.01
+    turned = low.with_phase_swapped(
+        LOW_PLACE_DESCENT, UPRIGHT_DESCENT, load_phase_library()
+    ).with_pinch_axis_along_y()
+    assert narrow_task.phase_names == turned.phase_names
     K = dict(turned.phases)[slide].K_fh
     assert K[0][2] == pytest.approx(0.1)
     braked = [

@@ -440,6 +440,19 @@ class Task:
         ]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_phase_swapped(self, name: str, new: str, library: dict[str, Phase]) -> "Task":
+        """This task with its phase ``name`` (if it has it) replaced by ``library``'s phase
+        ``new``, under that name (``controller/handling.py``: the upright-descent rule). A whole
+        phase, not some fields: the phase log and the faults' ``on_phase`` name what runs."""
+        if name not in self.phase_names:
+            return self
+        if new not in library:
+            raise InputError(self.file, "phases", f"unknown phase {new!r} (not in the library)")
+        swapped = [
+            (new, copy.deepcopy(library[new])) if n == name else (n, p) for n, p in self.phases
+        ]
+        return _check_task(Task(name=self.name, phases=swapped, file=self.file))
+
     def with_hold_acceleration(self, a: float) -> "Task":
         """This task with the phases that hold a part by suction (``hold_vacuum``) accelerating
         it no harder than ``a`` [m/s²]: their ``a_max`` (the speed limit's ramp) and, where no
@@ -667,13 +680,26 @@ def load_phase_library(path: str | Path = DEFAULT_LIBRARY) -> dict[str, Phase]:
     return library
 
 
+def task_library_path(path: str | Path) -> Path:
+    """The phase library a task file draws from (its ``library:``, else the default); the
+    default for a task not from a file (:func:`make_task`)."""
+    path = Path(path)
+    if not path.is_file():
+        return DEFAULT_LIBRARY
+    return _library_path(path, from_data(read_yaml(path), TaskFile, path))
+
+
+def _library_path(path: Path, spec: TaskFile) -> Path:
+    return (path.parent / spec.library) if spec.library else DEFAULT_LIBRARY
+
+
 def load_task(path: str | Path, library: dict[str, Phase] | None = None) -> Task:
     """Load a task file; its phases are looked up in ``library`` or in the file it names."""
     path = Path(path)
     data = read_yaml(path)
     spec = from_data(data, TaskFile, path)
     if library is None:
-        lib_path = (path.parent / spec.library) if spec.library else DEFAULT_LIBRARY
+        lib_path = _library_path(path, spec)
         library = load_phase_library(lib_path)
         lib_name = str(lib_path)
     else:

@@ -2,8 +2,8 @@
 
 The phase library is one for every part; these rules adapt its phases to a part's mass, centre
 of mass, friction and grasp, so that a new part needs its data only (the pinch-axis rule is
-:func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`, its slide's
-brake :func:`lift_brake_scale`).
+:func:`pinch_across_seat_y`, the 3-finger place rule :func:`pinch_3_place_task`, its descent
+:func:`upright_pads`, its slide's brake :func:`lift_brake_scale`).
 
 **The corner-push rule** (suction, the place by guide contact). The library's slide into the
 guide's corner pushes towards the −y wall twice as fast as towards −x, so that a part with flat
@@ -136,8 +136,8 @@ tuned, so the PCB keeps it): the slide's brake row times
 
     s = clip(sin φ_ref / sin|φ|, 1, S_BRAKE)
 
-(``Task.with_lift_brake_scale``; s > 1 exactly where the place rule gives the upright task,
-:func:`pinch_3_place_task`). A narrow pinch, whose pads stand nearly upright (23-29 mm:
+(``Task.with_lift_brake_scale``; s > 1 exactly where the upright-descent rule swaps the
+descent, :func:`upright_pads`). A narrow pinch, whose pads stand nearly upright (23-29 mm:
 sin|φ| 0.10-0.16), reads the roll's lift and the hold 3-5 times less than the PCB: it gets the
 firmer brake, and its free slide stays as far above ε_arm as the PCB's. S_BRAKE = 2 (0.2, the
 brake measured on seeds 15000 and 17000; a firmer one is not measured) bounds the loop's gain.
@@ -177,11 +177,13 @@ PUSH_MAX_SCALE = RULES.push_max_scale
 #: library's brake) and its largest multiple of the library's brake.
 LIFT_BRAKE_FLEX = RULES.lift_brake_flex
 LIFT_BRAKE_MAX_SCALE = RULES.lift_brake_max_scale
-#: The 3-finger low place's tasks (:func:`pinch_3_place_task`: the PCB's, and that of parts whose
-#: pads meet their faces more upright), whose slide along the wall the lift-brake rule adapts.
+#: The 3-finger low place's task (:func:`pinch_3_place_task`), whose descent the upright-descent
+#: rule and whose slide along the wall the lift-brake rule adapt.
 LOW_PLACE_TASK = "pinch_3_wall_by_wall"
-LOW_PLACE_UPRIGHT_TASK = "pinch_3_wall_by_wall_upright"
-LOW_PLACE_TASKS = (LOW_PLACE_TASK, LOW_PLACE_UPRIGHT_TASK)
+#: The upright-descent rule (:func:`upright_pads`): the low place's descent, read by the pads'
+#: push-in only, and the library's phase that replaces it (phases/library.yaml).
+LOW_PLACE_DESCENT = "descend_to_guide_bottom_by_push_pinch_3"
+UPRIGHT_DESCENT = "descend_to_guide_bottom_by_slowdown_pinch_3"
 
 
 def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:
@@ -286,16 +288,10 @@ def pinch_across_seat_y(grasp_yaw_deg: float) -> bool:
     return abs(math.sin(yaw)) > abs(math.cos(yaw))
 
 
-def pinch_3_place_task(
-    face_bottom: float | None,
-    wall_height: float,
-    contact_flex: float | None = None,
-    rules: HandlingRules = RULES,
-) -> str:
+def pinch_3_place_task(face_bottom: float | None, wall_height: float) -> str:
     """The 3-finger place rule (guide contact): the task that places a part whose pinched faces
     begin ``face_bottom`` [m] over its bottom (``config.part.pinched_face_bottom``) in a guide
-    whose walls are ``wall_height`` [m] tall, the fingers meeting its faces at ``contact_flex``
-    [rad] (None: not known).
+    whose walls are ``wall_height`` [m] tall.
 
     Faces that begin above the walls (a board or block on standoffs) leave only the standoffs or
     feet to meet the walls: placed low, one wall at a time (``pinch_3_wall_by_wall``, the PCB's
@@ -303,22 +299,28 @@ def pinch_3_place_task(
     6 mm) they go over the walls too (measured on seed 2000's generated parts: not seated 3–57
     mm; placed low, 3 of 5 seated). Faces that reach the seat, with the
     fingertips beside them 6–8 mm over the part's bottom, ride on the walls' tops if kept low, so
-    they are risen (``pinch_3``; docs/design_notes.md).
-
-    Placed low, the descent ends at the touch-down, which the pads' push-in reads through its
-    vertical share sin|φ| (eq. (6): the pads' normals tilt with the fingers' flex φ). Pads that
-    meet the faces more upright than at the lift-brake rule's reference flex φ_ref (the PCB's,
-    sin 0.49; a 23–29 mm pinch's 0.10–0.16) read it 3–5 times less, and the arm drove on 5–8 mm
-    with the pads sliding up the faces: those parts get ``pinch_3_wall_by_wall_upright``, whose
-    descent also reads the tilt term (the larger reading) and ends at the arm's slowdown
-    (docs/design_notes.md, sessions 20–21)."""
+    they are risen (``pinch_3``; docs/design_notes.md). The low place's descent is adapted by
+    :func:`upright_pads`."""
     if face_bottom is not None and face_bottom > wall_height:
-        if contact_flex is not None and abs(math.sin(contact_flex)) < math.sin(
-            rules.lift_brake_flex
-        ):
-            return LOW_PLACE_UPRIGHT_TASK
         return LOW_PLACE_TASK
     return "pinch_3"
+
+
+def upright_pads(contact_flex: float | None, rules: HandlingRules = RULES) -> bool:
+    """The upright-descent rule (3-finger low place): whether pads meeting the faces at
+    ``contact_flex`` [rad] (None: not known) stand more upright than at φ_ref, the lift-brake
+    rule's reference flex (just below the PCB's −29.6°).
+
+    The low place's descent ends at the touch-down, which the pads' push-in reads through its
+    vertical share sin|φ| (eq. (6): the pads' normals tilt with the fingers' flex φ). More upright
+    pads (a 23–29 mm pinch: sin|φ| 0.10–0.16, the PCB's 0.49) read it 3–5 times less, and the arm
+    drove on 5–8 mm with the pads sliding up the faces (docs/design_notes.md, sessions 20–21).
+    Their descent is the library's :data:`UPRIGHT_DESCENT` instead (``Task.with_phase_swapped``),
+    which also reads the tilt term (the larger reading) and ends at the arm's slowdown; the PCB
+    keeps the push-in-only :data:`LOW_PLACE_DESCENT`."""
+    return contact_flex is not None and abs(math.sin(contact_flex)) < math.sin(
+        rules.lift_brake_flex
+    )
 
 
 def lift_brake_scale(contact_flex: float, rules: HandlingRules = RULES) -> float:

@@ -38,7 +38,7 @@ from drake_kitting.config.part import (
     load_part,
     pinched_face_bottom,
 )
-from drake_kitting.config.phases import Task, load_task
+from drake_kitting.config.phases import Task, load_phase_library, load_task, task_library_path
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
     RAW_INPUTS,
@@ -48,15 +48,17 @@ from drake_kitting.controller.diagram import (
 )
 from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
+    LOW_PLACE_DESCENT,
     LOW_PLACE_TASK,
-    LOW_PLACE_TASKS,
     RULES,
+    UPRIGHT_DESCENT,
     corner_push_scale,
     hold_acceleration,
     lift_brake_scale,
     pinch_3_place_task,
     pinch_across_seat_y,
     squeeze_scale,
+    upright_pads,
 )
 from drake_kitting.controller.parameters import DONE, FAILED, REASON_NAMES, RUNNING
 from drake_kitting.kitting.mark_view import MarkView, mark_view, with_mark_view
@@ -95,15 +97,13 @@ def task_path(grasp_method: str) -> Path:
     return task_file(grasp_method)
 
 
-def part_task_path(part: PartSpec, rules: HandlingRules = RULES) -> Path:
+def part_task_path(part: PartSpec) -> Path:
     """The task file that kits ``part``: its ``task``, else its grasp method's (for a 3-finger
     pinch, the place rule's choice from its pinched faces and the guide's walls)."""
     if part.task:
         return task_path(part.task)
     if part.grasp_method == "pinch_3":
-        flex = pinch_3_contact_flex(part, load_task(task_path(LOW_PLACE_TASK)), rules)
-        face_bottom = pinched_face_bottom(part)
-        return task_path(pinch_3_place_task(face_bottom, guide_wall_height(), flex, rules))
+        return task_path(pinch_3_place_task(pinched_face_bottom(part), guide_wall_height()))
     return task_path(part.grasp_method)
 
 
@@ -369,6 +369,16 @@ def corner_push_scales_for(
     return scales[0], scales[1]
 
 
+def upright_descent_for(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> Task:
+    """The upright-descent rule (``controller/handling.py``) for a 3-finger part placed low:
+    ``task`` with its descent swapped for its library's upright one where the pads, pushed in
+    by the task's squeeze times the part's, meet the faces more upright than at φ_ref."""
+    if not upright_pads(pinch_3_contact_flex(part, task, rules), rules):
+        return task
+    library = load_phase_library(task_library_path(task.file))
+    return task.with_phase_swapped(LOW_PLACE_DESCENT, UPRIGHT_DESCENT, library)
+
+
 def lift_brake_scale_for(part: PartSpec, task: Task, rules: HandlingRules = RULES) -> float:
     """The lift-brake rule (``controller/handling.py``) for a 3-finger part placed low: from the
     fingers' flex where their pads, pushed in by the task's squeeze times the part's (the squeeze
@@ -408,11 +418,15 @@ def resolve(
     the spec's faults came from."""
     part = part or load_part(spec.part)
     rules = RULES if spec.params is None else spec.params.rules
-    task = task or load_task(spec.task or part_task_path(part, rules))
+    task = task or load_task(spec.task or part_task_path(part))
+    if part.grasp_method == "pinch_3" and task.name == LOW_PLACE_TASK:
+        # The upright-descent rule, which picks a phase: before the overlay, so that an
+        # overlay's values for the swapped-in phase apply to it (handling.py).
+        task = upright_descent_for(part, task, rules)
     scenario = _scenario_for(spec, part)
     if spec.params is not None:
         task = spec.params.apply(task)
-    if part.grasp_method == "pinch_3" and task.name in LOW_PLACE_TASKS:
+    if part.grasp_method == "pinch_3" and task.name == LOW_PLACE_TASK:
         # The lift-brake rule, from the flex at the task's squeeze times the part's: before the
         # squeeze is scaled into the task (handling.py).
         task = task.with_lift_brake_scale(lift_brake_scale_for(part, task, rules))
