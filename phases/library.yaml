@@ -212,6 +212,43 @@ phases:
     f_hnd_tare_carry: false
     suction: [finger_3_cup_small]
     hold_vacuum: [finger_3_cup_small]
+  # The risen-slide rule (controller/handling.py): a round part is slid into the corner off the
+  # floor, between these two; the slides then hold the height they start at.
+  rise_off_guide_bottom_large_cup:
+    description: rise 4 mm off the seat's bottom (the cup's touch-down push-in, about 2 mm, and
+      2 mm of air under the part, whose sides meet the 6 mm walls below their tops)
+    reference: current
+    offset: [0, 0, -0.004, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    K_xa: [10, 10, 30, 8, 8, 8]
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.01
+    settle_time: 0.02
+    min_duration: 0.04
+    finish: arm
+  set_down_in_guide_corner_large_cup:
+    description: back down by the rise, onto the seat's floor in the corner (the touch-down's
+      push-in again), the arm held still across
+    reference: current
+    # By position, not the touch-down's force loop: in the corner that loop rocked a cylinder
+    # on the walls' edges and hopped it on the floor until the phase timed out. No push across:
+    # landing levels a part that hangs tilted, which the pads read as a push off the walls
+    # against the slides' tare (docs/design_notes.md, session 22).
+    offset: [0, 0, 0.004, 0, 0, 0]
+    tool_point: finger_3_cup_large
+    K_xa: [0, 0, 30, 8, 8, 8]
+    suction: [finger_3_cup_large]
+    hold_vacuum: [finger_3_cup_large]
+    eps_arm: 0.01
+    settle_time: 0.02
+    min_duration: 0.04
+    timeout: 2.0
+  seat_in_guide_corner_large_cup:
+    <<: *guide_corner_suction
+    description: push the part, set down near the corner, into it on the seat's floor (the slide
+      into the corner, tared afresh)
+    f_hnd_tare_carry: false
 
   release_suction:
     description: valves shut; while the cup vents, the arm holds still across and keeps the pad's push along its axis as at entry (eq. 3's force term)

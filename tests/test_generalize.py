@@ -172,3 +172,21 @@ def test_generalize_rejects_bad_paths_and_resume_files(capsys, nothing_run, tmp_
         "errors",
     )
     assert not missing.exists() and not (tmp_path / "parts").exists()
+
+
+@pytest.mark.slow
+def test_a_cylinder_that_meets_one_wall_first_is_slid_along_it_off_the_floor(tmp_path):
+    """The risen-slide rule, in the real physics: a generated 35 mm tall Ø35 mm cylinder (20 g,
+    μ 0.58) whose Monte Carlo draw starts it 10 mm from the guide's −x wall and 20 mm from −y.
+    Slid on the floor it met −x first, tipped 2.5° against it and stopped 8 mm short of −y
+    (session 21); slid 2 mm off the floor it seats."""
+    path = part_family.write_part(part_family.generate_part("large_suction", 21000, 13), tmp_path)
+    assert "upright cylinder" in path.read_text()
+    from drake_kitting.controller.handling import RISEN_SLIDE_RISE
+    from drake_kitting.kitting.trial import resolve, run_trial
+
+    spec = generalize.job_spec(str(path), 21000, 13, "montecarlo")
+    assert RISEN_SLIDE_RISE in resolve(spec).task.phase_names
+    record, _ = run_trial(spec, trial_index=13)
+    assert record.success, record.failure_reason
+    assert record.place_error_mm < 0.5

@@ -422,13 +422,68 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
         else:  # the push rule: a part that tips meets the first wall at x's speed
             assert r_d[:2] == [x, math.copysign(abs(x), y)]
             assert r_side[:2] == [0.0, math.copysign(abs(x), y)]
-        assert r_d[2:] == library[slide].r_d[2:] and r_side[2:] == library[side].r_d[2:]
+        if round_:  # risen off the floor: no press (the risen-slide rule, below)
+            assert r_d[2] == r_side[2] == 0.0
+        else:
+            assert r_d[2:] == library[slide].r_d[2:] and r_side[2:] == library[side].r_d[2:]
+        assert r_d[3:] == library[slide].r_d[3:] and r_side[3:] == library[side].r_d[3:]
     round_task = resolve(TrialSpec(part=str(cylinder))).task
     flat_task = resolve(TrialSpec(part=str(box))).task
-    pairs = zip(round_task.phases, flat_task.phases, strict=True)
-    changed = [n for (n, p), (_, q) in pairs if p.r_d != q.r_d]
+    flat = dict(flat_task.phases)
+    changed = [n for n, p in round_task.phases if n in flat and p.r_d != flat[n].r_d]
     assert changed == [side, slide]
     assert not round_footprint(load_part("resin_case_10cm"))
+
+
+def test_a_round_part_is_slid_into_the_corner_off_the_floor_and_set_down_there(tmp_path):
+    """The risen-slide rule: a round part's task gains the library's rise before the first
+    slide into the corner, and its set-down and seating push after the last; the slides hold the
+    height they start at (z by position, the rise's gain, no press or z force gain) and keep
+    their x-y pushes and tare; the set-down goes back down by the rise, held still across; the
+    seating push is the library's slide on the floor, tared afresh. A part with flat sides keeps
+    the library's slides on the floor."""
+    from drake_kitting.config.phases import load_phase_library
+    from drake_kitting.controller.handling import RISEN_SLIDE_AFTER, RISEN_SLIDE_RISE
+    from drake_kitting.kitting.trial import TrialSpec, resolve, round_footprint
+
+    slide, side = "slide_into_guide_corner_large_cup", "push_to_guide_side_large_cup"
+    task = load_task(paths.PHASES_DIR / "tasks" / "large_suction.yaml")
+    library = load_phase_library()
+    risen = task.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
+    names = task.phase_names
+    k = names.index(side)
+    expected = [*names[:k], RISEN_SLIDE_RISE, side, slide, *RISEN_SLIDE_AFTER, *names[k + 2 :]]
+    assert risen.phase_names == expected
+    before, after = dict(task.phases), dict(risen.phases)
+    k_z = library[RISEN_SLIDE_RISE].K_xa[2][2]
+    assert library[RISEN_SLIDE_RISE].offset[2] < 0.0  # up (the approach is +z)
+    for name in (side, slide):
+        p, q = before[name], after[name]
+        assert q.reference == "current" and q.K_xa[2][2] == k_z > 0.0 and q.r_d[2] == 0.0
+        assert q.K_fh[2] == [0.0] * 6 and p.K_fh[2][2] > 0.0 and p.r_d[2] < 0.0
+        assert q.r_d[:2] == p.r_d[:2] and q.K_fh[:2] == p.K_fh[:2]
+        assert (q.f_hnd_tare, q.f_hnd_tare_carry) == (p.f_hnd_tare, p.f_hnd_tare_carry)
+    set_down, seat = (after[n] for n in RISEN_SLIDE_AFTER)
+    rise = after[RISEN_SLIDE_RISE]
+    # Back down by the rise, by position (the touch-down's push-in again).
+    assert set_down.reference == rise.reference == "current"
+    assert set_down.offset[2] == -rise.offset[2] and set_down.K_xa[2][2] > 0.0
+    # Held still across: no push, no force gain (landing levels the part, read as a push).
+    assert set_down.r_d == [0.0] * 6 and set_down.K_fh == [[0.0] * 6] * 6
+    assert set_down.K_xa[0][0] == set_down.K_xa[1][1] == 0.0
+    # Then the library's slide on the floor, tared afresh on it.
+    p = before[slide]
+    assert (seat.reference, seat.r_d, seat.K_fh, seat.K_xa) == (p.reference, p.r_d, p.K_fh, p.K_xa)
+    assert seat.f_hnd_tare and not seat.f_hnd_tare_carry
+    # Only where the rule applies: the flat-sided shipped case keeps its slides on the floor.
+    case = load_part("resin_case_10cm")
+    assert not round_footprint(case)
+    assert resolve(TrialSpec(part="resin_case_10cm")).task.phase_names == names
+    # A task without a suction slide into the corner is left as it is.
+    pinch_2 = load_task(paths.task_file("pinch_2"))
+    assert pinch_2.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library) is (
+        pinch_2
+    )
 
 
 # --- the push rule ----------------------------------------------------------------------------

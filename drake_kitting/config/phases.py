@@ -359,6 +359,42 @@ class Task:
         phases = [(n, diagonal(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
+    def with_risen_corner_slide(
+        self, rise: str, after: tuple[str, ...], library: dict[str, "Phase"]
+    ) -> "Task":
+        """This task with its suction slides into the guide's corner (:func:`corner_slide`) run
+        off the seat's floor: ``library``'s phase ``rise`` before the first, each slide holding
+        the height it starts at (z by position, ``rise``'s K_xa z, no press: ``reference:
+        current``), and ``library``'s phases ``after`` (the set-down, the push that seats it)
+        after the last (``controller/handling.py``: the risen-slide rule). The task as it is if
+        it has no such slide."""
+        slides = [k for k, (_, p) in enumerate(self.phases) if corner_slide(p)]
+        if not slides:
+            return self
+        for name in (rise, *after):
+            if name not in library:
+                raise InputError(
+                    self.file, "phases", f"unknown phase {name!r} (not in its library)"
+                )
+        k_z = library[rise].K_xa[2][2]
+
+        def risen(p):
+            K_xa = [list(row) for row in p.K_xa]
+            K_fh = [list(row) for row in p.K_fh]
+            K_xa[2] = [0.0] * 6
+            K_xa[2][2] = k_z
+            K_fh[2] = [0.0] * 6
+            r_d = [*p.r_d[:2], 0.0, *p.r_d[3:]]
+            return dataclasses.replace(
+                p, reference="current", offset=[0.0] * 6, r_d=r_d, K_xa=K_xa, K_fh=K_fh
+            )
+
+        phases = [(n, risen(p) if k in slides else p) for k, (n, p) in enumerate(self.phases)]
+        end = slides[-1] + 1
+        phases[end:end] = [(n, copy.deepcopy(library[n])) for n in after]
+        phases.insert(slides[0], (rise, copy.deepcopy(library[rise])))
+        return _check_task(Task(name=self.name, phases=phases, file=self.file))
+
     def corner_push_stops(self) -> tuple[tuple[float, float], ...] | None:
         """((stop_x, stop_y), (sign_x, sign_y), (K_x, K_y)): per horizontal axis of the task's
         suction slides into the guide's corner (``hold_vacuum`` phases with ``r_d_frame:

@@ -14,6 +14,16 @@ square; pressed on one wall it tips against it and the push along the wall canno
 it is pushed along the corner's diagonal (``Task.with_diagonal_corner_push``; measured in
 docs/design_notes.md, session 16). Our addition; the paper places only a box by contact.
 
+**The risen-slide rule** (the same round parts). Pushed at its top along the floor, a part tips
+over its own leading edge before it slides once μ h_p ≳ a (h_p the push's height, a its centre
+of mass's distance to that edge), and a cylinder that meets one wall first then tips against it
+instead of sliding along it (Monte Carlo errors start it 6-26 mm from each wall). So its
+slides run 2 mm off the floor (``Task.with_risen_corner_slide``): it hangs from the cup, only
+the walls touch it and only their friction resists the slide along them; it is then set back
+down by the rise, the arm held still across, pushed into the corner on the floor as the library
+pushes a box (from where the risen slides left it, a millimetre or two), and released
+(docs/design_notes.md, session 22). Boxes keep the floor: it squares their faces on the walls.
+
 **The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
 holds while
 
@@ -184,6 +194,10 @@ LOW_PLACE_TASK = "pinch_3_wall_by_wall"
 #: push-in only, and the library's phase that replaces it (phases/library.yaml).
 LOW_PLACE_DESCENT = "descend_to_guide_bottom_by_push_pinch_3"
 UPRIGHT_DESCENT = "descend_to_guide_bottom_by_slowdown_pinch_3"
+#: The risen-slide rule (the module's docstring): the library's phases that lift a round part
+#: off the seat's floor before its slides into the corner, and set it down and seat it after.
+RISEN_SLIDE_RISE = "rise_off_guide_bottom_large_cup"
+RISEN_SLIDE_AFTER = ("set_down_in_guide_corner_large_cup", "seat_in_guide_corner_large_cup")
 
 
 def pad_part_friction(mu_part: float, mu_pad: float = hg.PAD_FRICTION) -> float:

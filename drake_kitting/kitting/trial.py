@@ -50,6 +50,8 @@ from drake_kitting.controller.goal_judgement import describe_failure
 from drake_kitting.controller.handling import (
     LOW_PLACE_DESCENT,
     LOW_PLACE_TASK,
+    RISEN_SLIDE_AFTER,
+    RISEN_SLIDE_RISE,
     RULES,
     UPRIGHT_DESCENT,
     corner_push_scale,
@@ -436,7 +438,9 @@ def resolve(
     task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
-        if round_footprint(part):  # the corner-push rule (controller/handling.py)
+        if round_footprint(part):  # the risen-slide and corner-push rules (handling.py)
+            library = load_phase_library(task_library_path(task.file))
+            task = task.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
             task = task.with_diagonal_corner_push()
         task = task.with_corner_push_scales(corner_push_scales_for(part, task, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
