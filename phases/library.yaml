@@ -542,7 +542,11 @@ phases:
     k_fd: 0
     k_ff: 0
     v_max: 0.1
-    eps_arm: 0.003
+    # Ends at the arm's slowdown (10 mm/s; the free descent runs at K_xa 6.5 mm = 65 mm/s): at
+    # 3 mm/s the arm crept on 0.4-0.8 s after the touch-down, the pads slid up the faces, and in
+    # the corner the fingers lay on the walls' tops and tall parts' top edges met the small cups
+    # (docs/design_notes.md, session 22).
+    eps_arm: 0.01
     settle_time: 0.02
     timeout: 2.0
   descend_to_guide_bottom_by_push_pinch_3:
@@ -552,11 +556,15 @@ phases:
     # Push-in only (eq. (6) exactly; task pinch_3_wall_by_wall): the tilt term reads the PCB's
     # touch-down as a push down; the heavy parts need it (docs/design_notes.md).
     f_hnd_tilt: false
+    # 3 mm/s: the PCB's push-in reads its touch-down (sin|flex| 0.49); at the slowdown's 10 mm/s
+    # the wide low-placed parts landed worse (docs/design_notes.md, sessions 20-21).
+    eps_arm: 0.003
   descend_to_guide_bottom_by_slowdown_pinch_3:
     <<: *guide_bottom_pinch
     description: lower the held part until it rests on the seat's bottom, the touch-down read as
       the arm's slowdown too (task pinch_3_wall_by_wall, for pads meeting the faces upright)
-    # The larger of the two readings (the anchor's) and ε_arm 10 mm/s: the free descent runs at
+    # The risen place's descent (the anchor's values) under its own name, for the low place.
+    # The larger of the two readings and ε_arm 10 mm/s: the free descent runs at
     # K_xa 6.5 mm = 65 mm/s, so the phase ends as the arm slows at the touch-down even where the
     # pads' push-in reads it only by its vertical share, sin|flex| (0.10-0.16 at 23-29 mm
     # pinches): read by the push-in only, with ε_arm 3 mm/s, the arm drove on and the pads slid

@@ -353,6 +353,21 @@ def test_the_risen_place_slides_the_part_low_on_the_walls_with_the_fingertips_ov
     assert WALL_CLEARANCE * 1e-3 + bottom >= 0.002
 
 
+def test_the_risen_place_ends_its_descent_at_the_arms_slowdown():
+    """The risen place's descent ends as the arm slows at the touch-down (ε_arm 10 mm/s, well
+    below the free descent's K_xa z times its 6.5 mm below the seat): at 3 mm/s the arm crept on
+    for 0.4-0.8 s with the part on the floor and the pads slid up its faces (session 22). The
+    low place's push-in-only descent (the PCB's) keeps 3 mm/s."""
+    from drake_kitting.config.phases import load_phase_library
+    from drake_kitting.controller.handling import LOW_PLACE_DESCENT
+
+    descent = dict(PINCH_3.phases)["descend_to_guide_bottom_pinch_3"]
+    free = descent.K_xa[2][2] * -descent.offset[2]  # [m/s] the descent's speed at the given seat
+    assert descent.eps_arm == 0.01 and free >= 5 * descent.eps_arm
+    assert descent.f_hnd_z_larger
+    assert load_phase_library()[LOW_PLACE_DESCENT].eps_arm == 0.003
+
+
 def test_the_torsion_term_holds_a_two_pad_part_against_its_turn_about_the_pads():
     """Held by two facing pads, a part off its centre of mass needs the squeeze whose pads'
     torsional friction 2 μ N ⅔ r_p holds its moment with the safety factor; centred, only the
