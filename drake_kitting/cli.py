@@ -533,12 +533,13 @@ def _cmd_tune(args) -> int:
     from drake_kitting.config.search import load_search_space, search_space_path
     from drake_kitting.kitting import tune
     from drake_kitting.kitting.montecarlo import connect_scheduler
+    from drake_kitting.kitting.trial import rule_phases
 
     # Every input is checked before anything is simulated (and before any connection).
     path = search_space_path(args.task)
     if not path.is_file():
         raise InputError(CMDLINE, "--task", f"no search space {str(path)!r} (phases/search/)")
-    space = load_search_space(path)
+    space = load_search_space(path, rule_phases)
     _at_least(args.budget, 1, "--budget")
     _at_least(args.trials, 1, "--trials")
     _seed(args.seed)

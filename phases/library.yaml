@@ -249,6 +249,9 @@ phases:
     description: push the part, set down near the corner, into it on the seat's floor (the slide
       into the corner, tared afresh)
     f_hnd_tare_carry: false
+    # From a millimetre or two off the corner: the slide's 0.15 s floor is not needed (0.05 s:
+    # seed 17000's round parts 14/14 either way, cycle -0.06 s at the median).
+    min_duration: 0.05
 
   release_suction:
     description: valves shut; while the cup vents, the arm holds still across and keeps the pad's push along its axis as at entry (eq. 3's force term)

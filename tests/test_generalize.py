@@ -190,3 +190,23 @@ def test_a_cylinder_that_meets_one_wall_first_is_slid_along_it_off_the_floor(tmp
     record, _ = run_trial(spec, trial_index=13)
     assert record.success, record.failure_reason
     assert record.place_error_mm < 0.5
+
+
+@pytest.mark.slow
+def test_a_box_that_tips_before_it_slides_is_slid_off_the_floor(tmp_path):
+    """The risen-slide rule by tipping ratio, in the real physics: a generated 32 × 25 × 34 mm
+    box (142 g, μ_s 0.57, tip ratio 1.53) at the Experiment-2 errors. Pushed at its top along
+    the floor it tipped and ended 7.4 mm off (session 22's main, seed 22000 then held out);
+    slid 2 mm off the floor it seats."""
+    from drake_kitting.config.part import load_part
+    from drake_kitting.controller.handling import RISEN_SLIDE_RISE
+    from drake_kitting.kitting.trial import resolve, round_footprint, run_trial, tip_ratio
+
+    path = part_family.write_part(part_family.generate_part("large_suction", 22000, 3), tmp_path)
+    part = load_part(path)
+    assert not round_footprint(part) and tip_ratio(part) > 1.5
+    spec = generalize.job_spec(str(path), 22000, 3, "experiment2")
+    assert RISEN_SLIDE_RISE in resolve(spec).task.phase_names
+    record, _ = run_trial(spec, trial_index=3)
+    assert record.success, record.failure_reason
+    assert record.place_error_mm < 0.5

@@ -403,6 +403,7 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
         TrialSpec,
         corner_push_scales_for,
         resolve,
+        risen_slide_for,
         round_footprint,
     )
 
@@ -414,11 +415,12 @@ def test_a_round_part_is_pushed_into_the_corner_along_its_diagonal(tmp_path):
     cylinder = box = boss = None
     for path in part_family.generate_family("large_suction", 30, 9000, tmp_path):
         text = yaml.safe_load(path.read_text())["description"]
+        floor = not risen_slide_for(load_part(path))  # a box that tips is slid risen
         if "upright cylinder" in text and cylinder is None:
             cylinder = path
-        elif "box with a boss (round)" in text and boss is None:
+        elif "box with a boss (round)" in text and boss is None and floor:
             boss = path
-        elif text.split(":")[1].strip().startswith("box,") and box is None:
+        elif text.split(":")[1].strip().startswith("box,") and box is None and floor:
             box = path
     assert cylinder and box and boss
     for path, round_ in ((cylinder, True), (box, False), (boss, False)):
@@ -490,6 +492,36 @@ def test_a_round_part_is_slid_into_the_corner_off_the_floor_and_set_down_there(t
     p = before[slide]
     assert (seat.reference, seat.r_d, seat.K_fh, seat.K_xa) == (p.reference, p.r_d, p.K_fh, p.K_xa)
     assert seat.f_hnd_tare and not seat.f_hnd_tare_carry
+    # Resolved for a round part, an overlay's values reach the inserted phases (they are
+    # inserted before it), and the slides are risen on the overlay's values (after it).
+    from drake_kitting.config.params import params_from_data
+    from drake_kitting.kitting import part_family
+
+    cylinder = next(
+        p
+        for p in part_family.generate_family("large_suction", 30, 9000, tmp_path)
+        if round_footprint(load_part(p))
+    )
+    overlay = params_from_data(
+        {
+            "phases": {
+                RISEN_SLIDE_RISE: {"K_xa": [10, 10, 20, 8, 8, 8]},
+                RISEN_SLIDE_AFTER[0]: {"eps_arm": 0.02},
+                RISEN_SLIDE_AFTER[1]: {"min_duration": 0.08},
+                slide: {"K_fh": [0.7, 0.4, 0.05, 0, 0, 0]},
+            }
+        },
+        "<overlay>",
+    )
+    plain = dict(resolve(TrialSpec(part=str(cylinder))).task.phases)
+    tuned = dict(resolve(TrialSpec(part=str(cylinder), params=overlay)).task.phases)
+    assert plain[RISEN_SLIDE_RISE].K_xa[2][2] == k_z and tuned[RISEN_SLIDE_RISE].K_xa[2][2] == 20
+    assert tuned[RISEN_SLIDE_AFTER[0]].eps_arm == 0.02 != plain[RISEN_SLIDE_AFTER[0]].eps_arm
+    assert tuned[RISEN_SLIDE_AFTER[1]].min_duration == 0.08
+    assert plain[RISEN_SLIDE_AFTER[1]].min_duration != 0.08
+    for name in (side, slide):  # z held at the overlaid rise's gain, with no press
+        assert tuned[name].K_xa[2][2] == 20 and tuned[name].K_fh[2] == [0.0] * 6
+    assert tuned[slide].K_fh[0][0] == 0.7 != plain[slide].K_fh[0][0]
     # Only where the rule applies: the flat-sided shipped case keeps its slides on the floor.
     case = load_part("resin_case_10cm")
     assert not round_footprint(case)
@@ -499,6 +531,36 @@ def test_a_round_part_is_slid_into_the_corner_off_the_floor_and_set_down_there(t
     assert pinch_2.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library) is (
         pinch_2
     )
+
+
+def test_a_box_that_tips_before_it_slides_is_slid_risen_but_not_along_the_diagonal(tmp_path):
+    """The risen-slide rule by tipping ratio: a box whose μ_s h_p / a (its grasp point's height
+    over the bottom, its centre of mass's distance to the nearer wall-side edge) reaches the
+    rules' risen_tip_ratio gets the rise, the set-down and the seating push, its slides held off
+    the floor; a box below it keeps the floor; neither gets the round parts' diagonal push. A
+    narrower box of the same height and friction tips more readily."""
+    from drake_kitting.config.params import params_from_data
+    from drake_kitting.controller.handling import RISEN_SLIDE_RISE
+    from drake_kitting.kitting.trial import TrialSpec, resolve, risen_slide_for, tip_ratio
+
+    narrow, wide = (
+        load_part(_box_part(tmp_path, n, 0.05, w)) for n, w in (("narrow", 0.02), ("wide", 0.06))
+    )
+    assert tip_ratio(narrow) == pytest.approx(3.0 * tip_ratio(wide)) and tip_ratio(wide) > 0.0
+    slide = "slide_into_guide_corner_large_cup"
+    between = float(tip_ratio(narrow) + tip_ratio(wide)) / 2
+    overlay = params_from_data({"rules": {"risen_tip_ratio": between}}, "<overlay>")
+    never = params_from_data({"rules": {"risen_tip_ratio": 1e6}}, "<overlay>")
+    assert risen_slide_for(narrow, overlay.rules) and not risen_slide_for(wide, overlay.rules)
+    assert risen_slide_for(narrow) and not risen_slide_for(wide)  # the rules' own ratio
+    for part, risen in ((narrow, True), (wide, False)):
+        spec = TrialSpec(part=part.name, params=never)
+        floor = dict(resolve(spec, part=part).task.phases)[slide]
+        phases = dict(resolve(TrialSpec(part=part.name, params=overlay), part=part).task.phases)
+        assert (RISEN_SLIDE_RISE in phases) is risen
+        assert phases[slide].r_d[:2] == floor.r_d[:2]  # the library's push, not the diagonal
+        assert (phases[slide].reference == "current") is risen
+        assert (phases[slide].r_d[2] == 0.0) is risen and floor.r_d[2] < 0.0
 
 
 # --- the push rule ----------------------------------------------------------------------------

@@ -13,12 +13,13 @@ from cli_checks import expect_exit_2
 
 from drake_kitting.cli import main
 from drake_kitting.config.params import load_params, params_from_data
-from drake_kitting.config.phases import load_task
+from drake_kitting.config.part import load_part
+from drake_kitting.config.phases import load_phase_library, load_task
 from drake_kitting.config.search import load_search_space
 from drake_kitting.errors import InputError
 from drake_kitting.kitting import montecarlo, trial
 from drake_kitting.kitting import tune as tune_mod
-from drake_kitting.kitting.trial import TrialSpec, resolve
+from drake_kitting.kitting.trial import TrialSpec, resolve, rule_phases
 from drake_kitting.paths import PHASES_DIR, task_file
 
 SPACES = sorted(glob.glob(str(PHASES_DIR / "search" / "*.yaml")))
@@ -41,7 +42,7 @@ def test_every_task_has_a_search_space():
 @pytest.mark.parametrize("path", SPACES, ids=lambda p: Path(p).stem)
 def test_a_shipped_space_starts_at_the_library(path):
     """Its baseline overlay leaves every phase of its task as the library has it."""
-    space = load_search_space(path)
+    space = load_search_space(path, rule_phases)
     task = space.task
     overlay = params_from_data({"phases": space.overlay(task, space.baseline(task))}, "x")
     moved = overlay.apply(task)
@@ -59,7 +60,7 @@ def test_a_shipped_overlay_loads_and_names_its_tuning_seeds(path):
 
 
 def test_a_value_moves_every_phase_it_names():
-    space = load_search_space(PHASES_DIR / "search" / "large_suction.yaml")
+    space = load_search_space(PHASES_DIR / "search" / "large_suction.yaml", rule_phases)
     task = space.task
     values = {**space.baseline(task), "slide_speed": 2.0, "transfer_v_max": 1.7}
     phases = dict(params_from_data({"phases": space.overlay(task, values)}, "x").apply(task).phases)
@@ -102,9 +103,37 @@ def _space(**param) -> dict:
 def test_a_bad_search_space_names_the_file_and_field(tmp_path, param, field, words):
     path = _write(tmp_path, "space.yaml", _space(**param))
     with pytest.raises(InputError) as e:
-        load_search_space(path)
+        load_search_space(path, rule_phases)
     assert e.value.file == str(path) and e.value.field == field, str(e.value)
     assert words in e.value.message, str(e.value)
+
+
+def test_a_search_may_move_the_phases_a_rule_inserts(tmp_path):
+    """The shipped large-suction space moves the risen-slide rule's phases, which are not in the
+    task file: named only as phases a rule inserts (``kitting/trial.rule_phases``), and its
+    values reach them where the rule inserts them (a round part's resolved task)."""
+    from drake_kitting.kitting import part_family
+    from drake_kitting.kitting.trial import round_footprint
+
+    path = PHASES_DIR / "search" / "large_suction.yaml"
+    seat = "seat_in_guide_corner_large_cup"
+    with pytest.raises(InputError, match=f"unknown phase '{seat}'"):
+        load_search_space(path)
+    space = load_search_space(path, rule_phases)
+    task = space.task
+    assert seat in rule_phases(task) and seat not in task.phase_names
+    values = {**space.baseline(task), "seat_min_duration": 0.1, "risen_z_gain": 40.0}
+    overlay = params_from_data({"phases": space.overlay(task, values)}, "x", load_phase_library())
+    cylinder = next(
+        p
+        for p in part_family.generate_family("large_suction", 30, 9000, tmp_path)
+        if round_footprint(load_part(p))
+    )
+    phases = dict(resolve(TrialSpec(part=str(cylinder), params=overlay)).task.phases)
+    assert phases[seat].min_duration == 0.1
+    for name in ("rise_off_guide_bottom_large_cup", "slide_into_guide_corner_large_cup"):
+        assert phases[name].K_xa[2][2] == 40.0  # the slides hold the rise's height at its gain
+    assert rule_phases(load_task(task_file("pinch_2"))) == ()
 
 
 def test_a_search_space_needs_a_task_and_parameters(tmp_path):

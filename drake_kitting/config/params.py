@@ -65,6 +65,11 @@ class HandlingRules:
     push_tip_force: float = num(1.2, positive=True)
     #: The push rule's largest multiple of the slide's firm-axis force gain (a steady loop).
     push_max_scale: float = num(2.5, min=1.0)
+    #: The risen-slide rule's tipping ratio: a suction part whose μ_s h_p / a
+    #: (``kitting/trial.tip_ratio``) is at least this is slid into the corner off the floor, as
+    #: a round part is (on the floor, seed 22000's boxes from 1.2 up seated 2 of 6, those below
+    #: 23 of 24: docs/design_notes.md, session 23).
+    risen_tip_ratio: float = num(1.1, positive=True)
     #: The lift-brake rule's reference flex [rad]: the 3-finger pinch's contact flex at which the
     #: library's brake is tuned (just below the PCB's −29.6°, 0.517 rad, which keeps it).
     lift_brake_flex: float = num(0.51, positive=True, max=1.5)

@@ -363,11 +363,19 @@ class Task:
         self, rise: str, after: tuple[str, ...], library: dict[str, "Phase"]
     ) -> "Task":
         """This task with its suction slides into the guide's corner (:func:`corner_slide`) run
-        off the seat's floor: ``library``'s phase ``rise`` before the first, each slide holding
-        the height it starts at (z by position, ``rise``'s K_xa z, no press: ``reference:
-        current``), and ``library``'s phases ``after`` (the set-down, the push that seats it)
-        after the last (``controller/handling.py``: the risen-slide rule). The task as it is if
-        it has no such slide."""
+        off the seat's floor (``controller/handling.py``: the risen-slide rule): the phases
+        inserted (:meth:`with_risen_slide_phases`), then the slides risen
+        (:meth:`with_slides_risen`). The task as it is if it has no such slide."""
+        return self.with_risen_slide_phases(rise, after, library).with_slides_risen(rise)
+
+    def with_risen_slide_phases(
+        self, rise: str, after: tuple[str, ...], library: dict[str, "Phase"]
+    ) -> "Task":
+        """The risen-slide rule's first step: ``library``'s phase ``rise`` inserted before the
+        task's first suction slide into the guide's corner (:func:`corner_slide`), and its
+        phases ``after`` (the set-down, the push that seats it) after the last. Run before a
+        parameter overlay, so that the overlay's values for these phases reach them. The task
+        as it is if it has no such slide."""
         slides = [k for k, (_, p) in enumerate(self.phases) if corner_slide(p)]
         if not slides:
             return self
@@ -376,7 +384,27 @@ class Task:
                 raise InputError(
                     self.file, "phases", f"unknown phase {name!r} (not in its library)"
                 )
-        k_z = library[rise].K_xa[2][2]
+        phases = list(self.phases)
+        end = slides[-1] + 1
+        phases[end:end] = [(n, copy.deepcopy(library[n])) for n in after]
+        phases.insert(slides[0], (rise, copy.deepcopy(library[rise])))
+        return _check_task(Task(name=self.name, phases=phases, file=self.file))
+
+    def with_slides_risen(self, rise: str) -> "Task":
+        """The risen-slide rule's second step: the suction slides into the guide's corner
+        (:func:`corner_slide`) that follow the phase ``rise`` up to the next phase that is not
+        such a slide each hold the height they start at: z by position at ``rise``'s K_xa z
+        (``reference: current``, no offset), no press and no z force gain; their x-y pushes and
+        tare as they are. Run after a parameter overlay, on the values it gave. The task as it
+        is if it has no phase ``rise``."""
+        names = self.phase_names
+        if rise not in names:
+            return self
+        start = names.index(rise) + 1
+        end = start
+        while end < len(names) and corner_slide(self.phases[end][1]):
+            end += 1
+        k_z = self.phases[start - 1][1].K_xa[2][2]
 
         def risen(p):
             K_xa = [list(row) for row in p.K_xa]
@@ -389,10 +417,7 @@ class Task:
                 p, reference="current", offset=[0.0] * 6, r_d=r_d, K_xa=K_xa, K_fh=K_fh
             )
 
-        phases = [(n, risen(p) if k in slides else p) for k, (n, p) in enumerate(self.phases)]
-        end = slides[-1] + 1
-        phases[end:end] = [(n, copy.deepcopy(library[n])) for n in after]
-        phases.insert(slides[0], (rise, copy.deepcopy(library[rise])))
+        phases = [(n, risen(p) if start <= k < end else p) for k, (n, p) in enumerate(self.phases)]
         return _check_task(Task(name=self.name, phases=phases, file=self.file))
 
     def corner_push_stops(self) -> tuple[tuple[float, float], ...] | None:

@@ -39,6 +39,7 @@ phase) is an InputError naming the file and the field.
 
 # No ``from __future__ import annotations``: yaml_load_typed needs real types.
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,8 +50,10 @@ from drake_kitting.config.phases import (
     GAIN6_FIELDS,
     Phase,
     Task,
+    load_phase_library,
     load_task,
     phase_from_data,
+    task_library_path,
 )
 from drake_kitting.errors import InputError
 from drake_kitting.paths import PHASES_DIR, task_file
@@ -103,15 +106,22 @@ class SearchSpace:
     file: str
     task_file: str
     parameters: tuple
+    #: Library phases a handling rule may insert into the task (a search may move them too).
+    rule_phases: tuple = ()
 
     @property
     def task(self) -> Task:
         return load_task(self.task_file)
 
+    def phase_table(self, task: Task) -> dict[str, Phase]:
+        """The phases this search may move: ``task``'s own and its :attr:`rule_phases`."""
+        return phase_table(task, self.rule_phases)
+
     def baseline(self, task: Task) -> dict[str, float]:
         """Each parameter's value at the library's own phases (``scale``: 1) and rules; every
         range holds it (checked at load), so that a search starts from the hand-set point."""
-        return {p.name: _start(task, p) for p in self.parameters}
+        table = self.phase_table(task)
+        return {p.name: _start(table, p) for p in self.parameters}
 
     def rules(self, values: dict[str, float]) -> dict[str, float]:
         """The overlay's ``rules`` (``config/params.py``) that ``values`` give."""
@@ -119,7 +129,7 @@ class SearchSpace:
 
     def overlay(self, task: Task, values: dict[str, float]) -> dict[str, dict]:
         """The overlay's ``phases`` (``config/params.py``) that put ``values`` into ``task``."""
-        phases = dict(task.phases)
+        phases = self.phase_table(task)
         out: dict[str, dict] = {}
         for p in self.parameters:
             for name in p.phases:
@@ -138,11 +148,30 @@ class SearchSpace:
         return out
 
 
-def _start(task: Task, p: SearchParameter) -> float:
-    """``p``'s value at the library's phases and the rules' own constants."""
+def phase_table(task: Task, rule_phases=()) -> dict[str, Phase]:
+    """The phases a search may move for ``task``: its own, and ``rule_phases``, the library's
+    phases that a handling rule may insert into it (e.g. the risen-slide rule's set-down,
+    ``controller/handling.py``: ``kitting/trial.rule_phases``); an overlay's values for them
+    apply where a rule inserts them."""
+    if not rule_phases:
+        return dict(task.phases)
+    path = task_library_path(task.file)
+    library = _library(str(path), path.stat().st_mtime_ns)
+    return {**{n: library[n] for n in rule_phases if n in library}, **dict(task.phases)}
+
+
+@functools.lru_cache(maxsize=8)
+def _library(path: str, mtime_ns: int) -> dict[str, Phase]:
+    """A phase library, loaded once per file version (a search reads it per parameter; its
+    phases are only read)."""
+    return load_phase_library(path)
+
+
+def _start(table: dict[str, Phase], p: SearchParameter) -> float:
+    """``p``'s value at the library's phases (``table``, by name) and the rules' own constants."""
     if p.rule:
         return float(getattr(HandlingRules(), p.rule))
-    return 1.0 if p.scale else _entry(dict(task.phases)[p.phases[0]], p)
+    return 1.0 if p.scale else _entry(table[p.phases[0]], p)
 
 
 def _entry(phase: Phase, p: SearchParameter) -> float:
@@ -170,7 +199,7 @@ def _moved(current, p: SearchParameter, value: float):
     return value
 
 
-def _check(p: SearchParameter, k: int, task: Task, file) -> None:
+def _check(p: SearchParameter, k: int, task: Task, table: dict[str, Phase], file) -> None:
     where = f"parameters[{k}]"
     if p.rule:
         rules = [f.name for f in dataclasses.fields(HandlingRules)]
@@ -178,17 +207,18 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
             raise InputError(file, f"{where}.rule", "a rule takes no phases, field, scale or index")
         if p.rule not in rules:
             raise InputError(file, f"{where}.rule", f"unknown rule (one of {', '.join(rules)})")
-        _check_range(p, task, where, file)
+        _check_range(p, table, where, file)
         return
-    names = task.phase_names
     if not p.field:
         raise InputError(file, f"{where}.field", "missing required field (or give a rule)")
     if not p.phases:
         raise InputError(file, f"{where}.phases", "needs at least one phase")
     for j, name in enumerate(p.phases):
-        if name not in names:
+        if name not in table:
             raise InputError(
-                file, f"{where}.phases[{j}]", f"unknown phase {name!r} (not in task {task.name})"
+                file,
+                f"{where}.phases[{j}]",
+                f"unknown phase {name!r} (not in task {task.name}, nor one a rule inserts)",
             )
     if p.field in SCALAR_FIELDS:
         if p.index >= 0:
@@ -201,7 +231,7 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
         size = 3 if p.field in ("f_fng_ref", "pinch_weights") else 6
         if p.index >= size:
             raise InputError(file, f"{where}.index", f"must be < {size}, got {p.index}")
-        if p.field == "q_d" and any(dict(task.phases)[n].q_d is None for n in p.phases):
+        if p.field == "q_d" and any(table[n].q_d is None for n in p.phases):
             raise InputError(file, f"{where}.field", "q_d is not set in every listed phase")
     else:
         known = ", ".join((*SCALAR_FIELDS, *VECTOR_FIELDS, *GAIN6_FIELDS))
@@ -209,7 +239,7 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
     if p.scale and p.index >= 0:
         raise InputError(file, f"{where}.scale", "either scale or index, not both")
     if not p.scale:
-        values = {_entry(dict(task.phases)[n], p) for n in p.phases}
+        values = {_entry(table[n], p) for n in p.phases}
         if len(values) > 1:
             raise InputError(
                 file,
@@ -217,15 +247,15 @@ def _check(p: SearchParameter, k: int, task: Task, file) -> None:
                 f"the phases' library values of {p.field} differ ({sorted(values)}): a value "
                 f"set alike would move them from different points; use scale: true",
             )
-    _check_range(p, task, where, file)
+    _check_range(p, table, where, file)
 
 
-def _check_range(p: SearchParameter, task: Task, where: str, file) -> None:
+def _check_range(p: SearchParameter, table: dict[str, Phase], where: str, file) -> None:
     if not p.low < p.high:
         raise InputError(file, f"{where}.high", f"empty range: low {p.low} >= high {p.high}")
     if p.log and not p.low > 0:
         raise InputError(file, f"{where}.low", f"a log range needs low > 0, got {p.low}")
-    start = _start(task, p)
+    start = _start(table, p)
     if not p.low <= start <= p.high:
         raise InputError(
             file,
@@ -235,8 +265,10 @@ def _check_range(p: SearchParameter, task: Task, where: str, file) -> None:
         )
 
 
-def load_search_space(path: str | Path) -> SearchSpace:
-    """Load and check a search space file against its task."""
+def load_search_space(path: str | Path, rule_phases=None) -> SearchSpace:
+    """Load and check a search space file against its task. ``rule_phases(task)``: the names of
+    the library phases a handling rule may insert into the task (``kitting/trial.rule_phases``;
+    the layer above knows the rules), which the search may name too."""
     path = Path(path)
     spec = load_yaml_dataclass(path, SearchSpaceFile)
     name = spec.task or path.stem
@@ -244,6 +276,8 @@ def load_search_space(path: str | Path) -> SearchSpace:
     if not tfile.is_file():
         raise InputError(path, "task", f"no task file {str(tfile)!r}")
     task = load_task(tfile)
+    extra = tuple(rule_phases(task)) if rule_phases else ()
+    table = phase_table(task, extra)
     if not spec.parameters:
         raise InputError(path, "parameters", "needs at least one parameter")
     seen = set()
@@ -251,8 +285,8 @@ def load_search_space(path: str | Path) -> SearchSpace:
         if p.name in seen or not p.name:
             raise InputError(path, f"parameters[{k}].name", f"empty or given twice: {p.name!r}")
         seen.add(p.name)
-        _check(p, k, task, path)
-    space = SearchSpace(str(path), str(tfile), tuple(spec.parameters))
+        _check(p, k, task, table, path)
+    space = SearchSpace(str(path), str(tfile), tuple(spec.parameters), extra)
     # Both ends of every range must make valid phases (e.g. eps_arm > 0).
     base = space.baseline(task)
     for k, p in enumerate(spec.parameters):
@@ -265,7 +299,7 @@ def load_search_space(path: str | Path) -> SearchSpace:
             for phase_name, fields in space.overlay(task, values).items():
                 if phase_name not in p.phases:
                     continue
-                data = {**dataclasses.asdict(dict(task.phases)[phase_name]), **fields}
+                data = {**dataclasses.asdict(table[phase_name]), **fields}
                 try:
                     phase_from_data(data, path, f"parameters[{k}].{end}")
                 except InputError as e:

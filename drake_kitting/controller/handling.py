@@ -18,11 +18,15 @@ docs/design_notes.md, session 16). Our addition; the paper places only a box by 
 over its own leading edge before it slides once μ h_p ≳ a (h_p the push's height, a its centre
 of mass's distance to that edge), and a cylinder that meets one wall first then tips against it
 instead of sliding along it (Monte Carlo errors start it 6-26 mm from each wall). So its
-slides run 2 mm off the floor (``Task.with_risen_corner_slide``): it hangs from the cup, only
+slides run 2 mm off the floor: it hangs from the cup, only
 the walls touch it and only their friction resists the slide along them; it is then set back
 down by the rise, the arm held still across, pushed into the corner on the floor as the library
 pushes a box (from where the risen slides left it, a millimetre or two), and released
-(docs/design_notes.md, session 22). Boxes keep the floor: it squares their faces on the walls.
+(docs/design_notes.md, session 22). Boxes keep the floor: it squares their faces on the walls;
+a box that tips before it slides (``kitting/trial.tip_ratio``: μ_s h_p / a at least the rules'
+``risen_tip_ratio``) is slid risen too, pushed as the library pushes a box. The rule inserts
+its phases before a parameter overlay (whose values for them apply) and holds the slides' height
+after it, on the overlay's values (``Task.with_risen_slide_phases``, ``Task.with_slides_risen``).
 
 **The squeeze rule** (pinch). A pinch holds a part by friction on its two pinched faces. It
 holds while

@@ -38,7 +38,13 @@ from drake_kitting.config.part import (
     load_part,
     pinched_face_bottom,
 )
-from drake_kitting.config.phases import Task, load_phase_library, load_task, task_library_path
+from drake_kitting.config.phases import (
+    Task,
+    corner_slide,
+    load_phase_library,
+    load_task,
+    task_library_path,
+)
 from drake_kitting.config.scenario import PartPlacement, Scenario, load_scenario, pose6
 from drake_kitting.controller.diagram import (
     RAW_INPUTS,
@@ -329,6 +335,34 @@ def round_footprint(part: PartSpec) -> bool:
     return abs(roll) < 1e-9 and abs(pitch) < 1e-9
 
 
+def rule_phases(task: Task) -> tuple[str, ...]:
+    """The library phases that the handling rules may insert into ``task`` (for some part):
+    the risen-slide rule's, into a task with a suction slide into the guide's corner; the
+    upright-descent rule's, into the low 3-finger place (``controller/handling.py``)."""
+    names: tuple[str, ...] = ()
+    if any(corner_slide(p) for _, p in task.phases):
+        names += (RISEN_SLIDE_RISE, *RISEN_SLIDE_AFTER)
+    if task.name == LOW_PLACE_TASK:
+        names += (UPRIGHT_DESCENT,)
+    return names
+
+
+def tip_ratio(part: PartSpec) -> float:
+    """μ_s h_p / a: how readily the part tips over a bottom edge when pushed at its grasp point
+    along the floor (``controller/handling.py``, the risen-slide rule): μ_s its static friction,
+    h_p the grasp point's height over its bottom, a its centre of mass's distance to the nearer
+    of its -x and -y bottom edges (the guide's walls are -x and -y of the seat)."""
+    lo, _ = bounding_box(part)
+    a = min(part.com[0] - lo[0], part.com[1] - lo[1])
+    return float(part.contact.mu_static * (part.grasp_point[2] - lo[2]) / max(a, 1e-6))
+
+
+def risen_slide_for(part: PartSpec, rules: HandlingRules = RULES) -> bool:
+    """Whether the risen-slide rule applies to a suction part: a round footprint, or a tipping
+    ratio (:func:`tip_ratio`) of at least ``rules.risen_tip_ratio``."""
+    return round_footprint(part) or tip_ratio(part) >= rules.risen_tip_ratio
+
+
 def hold_acceleration_for(part: PartSpec, rules: HandlingRules = RULES) -> float:
     """The acceleration rule (``controller/handling.py``) for a suction part: its centre of mass
     below the lip and off the cup's axis, from its file's grasp point and mass properties."""
@@ -425,6 +459,12 @@ def resolve(
         # The upright-descent rule, which picks a phase: before the overlay, so that an
         # overlay's values for the swapped-in phase apply to it (handling.py).
         task = upright_descent_for(part, task, rules)
+    risen = part.grasp_method in SUCTION_METHODS and risen_slide_for(part, rules)
+    if risen:
+        # The risen-slide rule's phases: before the overlay, so that its values for them apply
+        # (handling.py); the slides are risen after it, on the overlay's values.
+        library = load_phase_library(task_library_path(task.file))
+        task = task.with_risen_slide_phases(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
     scenario = _scenario_for(spec, part)
     if spec.params is not None:
         task = spec.params.apply(task)
@@ -438,9 +478,9 @@ def resolve(
     task = task.with_grip_scale(grip_scale(task, part, rules))
     if part.grasp_method in SUCTION_METHODS:
         task = task.with_hold_acceleration(hold_acceleration_for(part, rules))
-        if round_footprint(part):  # the risen-slide and corner-push rules (handling.py)
-            library = load_phase_library(task_library_path(task.file))
-            task = task.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
+        if risen:  # the risen-slide rule (handling.py)
+            task = task.with_slides_risen(RISEN_SLIDE_RISE)
+        if round_footprint(part):  # the corner-push rule's diagonal (handling.py)
             task = task.with_diagonal_corner_push()
         task = task.with_corner_push_scales(corner_push_scales_for(part, task, rules))
     if part.grasp_method == "pinch_3" and pinch_across_seat_y(part.grasp_yaw_deg):
