@@ -466,7 +466,8 @@ def test_a_round_part_is_slid_into_the_corner_off_the_floor_and_set_down_there(t
     slide, side = "slide_into_guide_corner_large_cup", "push_to_guide_side_large_cup"
     task = load_task(paths.PHASES_DIR / "tasks" / "large_suction.yaml")
     library = load_phase_library()
-    risen = task.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
+    risen = task.with_risen_slide_phases(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library)
+    risen = risen.with_slides_risen(RISEN_SLIDE_RISE)
     names = task.phase_names
     k = names.index(side)
     expected = [*names[:k], RISEN_SLIDE_RISE, side, slide, *RISEN_SLIDE_AFTER, *names[k + 2 :]]
@@ -528,9 +529,10 @@ def test_a_round_part_is_slid_into_the_corner_off_the_floor_and_set_down_there(t
     assert resolve(TrialSpec(part="resin_case_10cm")).task.phase_names == names
     # A task without a suction slide into the corner is left as it is.
     pinch_2 = load_task(paths.task_file("pinch_2"))
-    assert pinch_2.with_risen_corner_slide(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library) is (
+    assert pinch_2.with_risen_slide_phases(RISEN_SLIDE_RISE, RISEN_SLIDE_AFTER, library) is (
         pinch_2
     )
+    assert pinch_2.with_slides_risen(RISEN_SLIDE_RISE) is pinch_2
 
 
 def test_a_box_that_tips_before_it_slides_is_slid_risen_but_not_along_the_diagonal(tmp_path):

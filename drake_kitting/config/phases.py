@@ -359,15 +359,6 @@ class Task:
         phases = [(n, diagonal(p) if corner_slide(p) else p) for n, p in self.phases]
         return Task(name=self.name, phases=phases, file=self.file)
 
-    def with_risen_corner_slide(
-        self, rise: str, after: tuple[str, ...], library: dict[str, "Phase"]
-    ) -> "Task":
-        """This task with its suction slides into the guide's corner (:func:`corner_slide`) run
-        off the seat's floor (``controller/handling.py``: the risen-slide rule): the phases
-        inserted (:meth:`with_risen_slide_phases`), then the slides risen
-        (:meth:`with_slides_risen`). The task as it is if it has no such slide."""
-        return self.with_risen_slide_phases(rise, after, library).with_slides_risen(rise)
-
     def with_risen_slide_phases(
         self, rise: str, after: tuple[str, ...], library: dict[str, "Phase"]
     ) -> "Task":

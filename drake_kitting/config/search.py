@@ -39,7 +39,6 @@ phase) is an InputError naming the file and the field.
 
 # No ``from __future__ import annotations``: yaml_load_typed needs real types.
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,7 +105,8 @@ class SearchSpace:
     file: str
     task_file: str
     parameters: tuple
-    #: Library phases a handling rule may insert into the task (a search may move them too).
+    #: (name, phase) of the library phases a handling rule may insert into the task (a search
+    #: may move them too).
     rule_phases: tuple = ()
 
     @property
@@ -114,8 +114,9 @@ class SearchSpace:
         return load_task(self.task_file)
 
     def phase_table(self, task: Task) -> dict[str, Phase]:
-        """The phases this search may move: ``task``'s own and its :attr:`rule_phases`."""
-        return phase_table(task, self.rule_phases)
+        """The phases this search may move: ``task``'s own and its :attr:`rule_phases` (an
+        overlay's values for those apply where a rule inserts them)."""
+        return {**dict(self.rule_phases), **dict(task.phases)}
 
     def baseline(self, task: Task) -> dict[str, float]:
         """Each parameter's value at the library's own phases (``scale``: 1) and rules; every
@@ -146,25 +147,6 @@ class SearchSpace:
                 ):
                     fields[name] = [m[i][i] for i in range(6)]
         return out
-
-
-def phase_table(task: Task, rule_phases=()) -> dict[str, Phase]:
-    """The phases a search may move for ``task``: its own, and ``rule_phases``, the library's
-    phases that a handling rule may insert into it (e.g. the risen-slide rule's set-down,
-    ``controller/handling.py``: ``kitting/trial.rule_phases``); an overlay's values for them
-    apply where a rule inserts them."""
-    if not rule_phases:
-        return dict(task.phases)
-    path = task_library_path(task.file)
-    library = _library(str(path), path.stat().st_mtime_ns)
-    return {**{n: library[n] for n in rule_phases if n in library}, **dict(task.phases)}
-
-
-@functools.lru_cache(maxsize=8)
-def _library(path: str, mtime_ns: int) -> dict[str, Phase]:
-    """A phase library, loaded once per file version (a search reads it per parameter; its
-    phases are only read)."""
-    return load_phase_library(path)
 
 
 def _start(table: dict[str, Phase], p: SearchParameter) -> float:
@@ -276,17 +258,20 @@ def load_search_space(path: str | Path, rule_phases=None) -> SearchSpace:
     if not tfile.is_file():
         raise InputError(path, "task", f"no task file {str(tfile)!r}")
     task = load_task(tfile)
-    extra = tuple(rule_phases(task)) if rule_phases else ()
-    table = phase_table(task, extra)
+    extra: tuple = ()
+    if rule_phases:
+        library = load_phase_library(task_library_path(task.file))
+        extra = tuple((n, library[n]) for n in rule_phases(task) if n in library)
     if not spec.parameters:
         raise InputError(path, "parameters", "needs at least one parameter")
+    space = SearchSpace(str(path), str(tfile), tuple(spec.parameters), extra)
+    table = space.phase_table(task)
     seen = set()
     for k, p in enumerate(spec.parameters):
         if p.name in seen or not p.name:
             raise InputError(path, f"parameters[{k}].name", f"empty or given twice: {p.name!r}")
         seen.add(p.name)
         _check(p, k, task, table, path)
-    space = SearchSpace(str(path), str(tfile), tuple(spec.parameters), extra)
     # Both ends of every range must make valid phases (e.g. eps_arm > 0).
     base = space.baseline(task)
     for k, p in enumerate(spec.parameters):
