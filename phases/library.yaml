@@ -522,6 +522,9 @@ phases:
     # 14 mm off the walls: clear of them after the given place and yaw errors and the grasp's
     # offset; each mm costs the slides below 20 ms (docs/design_notes.md).
     offset: [0.014, 0.014, 0.010, 0, 0, 0]
+    # Level, not at the given seat's tilt: the upper system's ±1.5° is an error, and a rolled
+    # wide part's edge rides over a 6 mm wall in the slides (docs/design_notes.md, session 24).
+    level: true
     # K_xa 30: the transfer's tail, as view_part_pinch_3; the braking is d_max's.
     K_xa: [30, 30, 30, 10, 10, 10]
     eps_arm: 0.02
@@ -536,6 +539,7 @@ phases:
     # Aim 6.5 mm below the given seat: the touch-down (f_hnd up) stops the descent where
     # K_fh f = K_xa Δx, and a seat lower than given is still reached (docs/design_notes.md).
     offset: [0.014, 0.014, -0.0065, 0, 0, 0]
+    level: true  # as the approach
     K_xa: [10, 10, 10, 8, 8, 8]
     K_fh: [0, 0, 0.2, 0, 0, 0]
     f_hnd_tare: true
@@ -718,6 +722,24 @@ phases:
     finish: hand
     min_duration: 0.05
 
+  relax_grip_pinch_3:
+    <<: *lift_pinch
+    description: ease every finger's push-in to nothing, the arm holding, before the fingers open
+    # Opened from the grip, fingers 1 and 2 (half of finger 3's push-in each) left the faces
+    # first and finger 3 pushed the part 0.8 mm off the walls (docs/design_notes.md, session 24).
+    # The palm held, not the pinch centre: that moves as the fingers ease, and the arm
+    # following it pressed the pads back on (a 22000 part's push-in rose to 2.3 mm).
+    tool_point: palm
+    offset: [0, 0, 0, 0, 0, 0]
+    K_xa: [10, 10, 10, 8, 8, 8]
+    f_fng_ref: [0, 0, 0]
+    # Per finger (eq. 4 as written), not by sides: by sides every finger eases at the squeeze's
+    # one rate, and the side with the least push-in leaves first (session 24).
+    grip_sides: []
+    eps_arm: 0.01
+    finish: arm
+    min_duration: 0.08
+    timeout: 0.5
   release_pinch_3: &release_pinch
     <<: *open_pinch
     # The first 0.2 s of open_pinch_3, the pads off the part's faces whatever its width; the rest

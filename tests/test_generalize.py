@@ -210,3 +210,37 @@ def test_a_box_that_tips_before_it_slides_is_slid_off_the_floor(tmp_path):
     record, _ = run_trial(spec, trial_index=3)
     assert record.success, record.failure_reason
     assert record.place_error_mm < 0.5
+
+
+@pytest.mark.slow
+def test_a_wide_part_is_set_down_level_whatever_the_given_tilt(tmp_path):
+    """The 3-finger place levels the part (``level``), in the real physics: a generated
+    77.5 × 74 × 26 mm block (289 g) pinched 74 mm across the seat's y, at the Experiment-2
+    errors. Set down at the given seat's −1.5° roll, the part hung 2.7–4.7° rolled across its
+    first slide, whose leading edge then rode over the 6 mm wall: 28.6 mm off (session 23's
+    main; seed 23000 then held out). Levelled, it seats."""
+    from drake_kitting.kitting.trial import resolve, run_trial
+
+    path = part_family.write_part(part_family.generate_part("pinch_3", 23000, 18), tmp_path)
+    spec = generalize.job_spec(str(path), 23000, 18, "experiment2")
+    task = resolve(spec).task
+    assert "rise_clear_of_guide_walls_pinch_3" in task.phase_names
+    assert all(p.level for n, p in task.phases if n.startswith(("approach_place", "descend_to")))
+    record, _ = run_trial(spec, trial_index=18)
+    assert record.success, record.failure_reason
+    assert record.place_error_mm < 1.0
+
+
+@pytest.mark.slow
+def test_a_3_finger_part_stays_in_the_corner_as_the_fingers_open(tmp_path):
+    """The grip eased before the release, in the real physics: a generated 75.9 × 65.9 × 21 mm
+    tube (155 g) at the Experiment-2 errors, in the guide's corner at 0.1 mm when the fingers
+    began to open. Opened from the grip, finger 3 pushed it 0.8 mm off both walls and turned it
+    1.1° (1.16 mm off; session 23's main, seed 23000 then held out); eased first, it seats."""
+    from drake_kitting.kitting.trial import run_trial
+
+    path = part_family.write_part(part_family.generate_part("pinch_3", 23000, 11), tmp_path)
+    assert "tube" in path.read_text()
+    record, _ = run_trial(generalize.job_spec(str(path), 23000, 11, "experiment2"), trial_index=11)
+    assert record.success, record.failure_reason
+    assert record.place_error_mm < 1.0 and record.place_angle_error_deg < 1.0

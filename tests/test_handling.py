@@ -679,3 +679,23 @@ def test_the_push_rule_stops_the_slide_sooner_on_each_axis_a_part_tips_over(tmp_
     cylinder = load_part(_box_part(tmp_path, "light_cylinder", 0.06, 0.045, "cylinder"))
     assert round_footprint(cylinder)
     assert corner_push_scales_for(cylinder, task) == (1.0, 1.0)
+
+
+@pytest.mark.parametrize("part", ["pcb", "steel_bracket", "brass_block"])
+def test_the_3_finger_grip_is_eased_to_nothing_before_the_fingers_open(part):
+    """Every 3-finger task eases the push-in of all three fingers to zero, the palm held, in
+    the phase before the release: opened from the grip, the pair 1-2 (half of finger 3's
+    push-in each) left the faces first and finger 3 pushed the part off the walls."""
+    from drake_kitting.kitting.trial import TrialSpec, resolve
+
+    task = resolve(TrialSpec(part=part)).task
+    names = task.phase_names
+    k = names.index("release_pinch_3")
+    relax = task.phases[k - 1][1]
+    assert names[k - 1] == "relax_grip_pinch_3"
+    assert list(relax.f_fng_ref) == [0.0, 0.0, 0.0]  # after the squeeze rule too
+    assert relax.reference == "current" and relax.offset == [0.0] * 6
+    # Per finger (no sides): each push-in decays in proportion, so all pads leave together.
+    grip = dict(task.phases)["lift_pinch_3"]
+    assert relax.k_ff == grip.k_ff and grip.grip_sides and relax.grip_sides == []
+    assert relax.tool_point == "palm"  # the pinch centre moves as the fingers ease

@@ -16,5 +16,6 @@ phases:
   - slide_to_guide_side_pinch_3
   - slide_along_guide_side_over_floor_pinch_3
   - set_down_in_guide_corner_pinch_3
+  - relax_grip_pinch_3
   - release_pinch_3
   - retreat_pinch_3

@@ -15,5 +15,6 @@ phases:
   - rise_off_guide_bottom_pinch_3
   - slide_to_guide_side_pinch_3
   - slide_along_guide_side_pinch_3
+  - relax_grip_pinch_3
   - release_pinch_3
   - retreat_pinch_3
