@@ -738,15 +738,18 @@ phases:
     grip_sides: []
     eps_arm: 0.01
     finish: arm
-    min_duration: 0.08
+    # 0.05 s, and the release 0.12 s: eased, the pads leave the faces sooner (session 25: seed
+    # 23000 46 → 48 of 50, cycle p95 4.02 → 3.96 s; at 0.08 and 0.2 s the cycle p95 was over 4 s).
+    min_duration: 0.05
     timeout: 0.5
   release_pinch_3: &release_pinch
     <<: *open_pinch
-    # The first 0.2 s of open_pinch_3, the pads off the part's faces whatever its width; the rest
-    # of the opening goes on in retreat_pinch_3's lift (docs/design_notes.md).
-    description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
+    # The first 0.12 s of open_pinch_3, the pads off the part's faces whatever its width, the grip
+    # eased before (relax_grip_pinch_3); the rest of the opening goes on in retreat_pinch_3's lift
+    # (docs/design_notes.md).
+    description: open the fingers gently for 0.12 s (the pads off the part's faces); the arm holds
     finish: arm
-    min_duration: 0.2
+    min_duration: 0.12
   retreat_pinch_3: &retreat_pinch
     description: back 25 mm along the approach, clear of the part, still opening the fingers
     reference: current
@@ -775,6 +778,12 @@ phases:
     description: the pinch centre 30 mm straight above the grasp point as the camera found it
     reference: pick_by_view
     view_offset: [0, 0, -0.1, 0, 0, 90]  # the view's (view_part_pinch_2)
+    # Levelled, as the place (the view stays as given: levelled, it read tall hollow parts' yaw
+    # worse, session 20): picked at the given tilt, the part hung at that tilt in the pads, met
+    # the floor at one end and pivoted 0.5-1.3 mm as it went flat (docs/design_notes.md,
+    # session 25). The grasp point placed on the levelled pose (level_given).
+    level: true
+    level_given: true
     # The closing axis is y_P: the tool frame turned 90 deg so that it lies along the grasp's x_G.
     offset: [0, 0, 0.03, 0, 0, 90]
     offset_frame: world
@@ -788,6 +797,8 @@ phases:
     <<: *descend_pinch
     description: lower the open fingers to the grasp point as the camera found it
     reference: pick_by_view
+    level: true
+    level_given: true
     view_offset: [0, 0, -0.1, 0, 0, 90]
     offset: [0, 0, 0, 0, 0, 90]
     offset_frame: world
@@ -854,6 +865,9 @@ phases:
     description: the pinch centre 15 mm straight above the seat as the camera found it
     reference: place_by_mark
     level: true  # the camera saw no tilt; the given one is no better than none
+    level_given: true  # the grasp point on the levelled seat, as at the pick
+    # Two facing pads cannot feel the floor: the seat's height is the camera's (its depth).
+    height_from_camera: true
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.13, 180, 0, -90]
     offset_frame: world
@@ -869,15 +883,20 @@ phases:
     finish: arm
   descend_to_seat_by_mark_pinch_2:
     <<: *lift_pinch_2
-    # To the seat's height as given, not to a felt touch-down: two facing pads do not sense a
-    # vertical load in eq. (6); the given height error stays (docs/design_notes.md).
-    description: straight down to 0.5 mm over the seat as the camera found it
+    # To the seat's height as the camera's depth saw it, not to a felt touch-down: two facing
+    # pads do not sense a vertical load in eq. (6) (docs/design_notes.md).
+    description: straight down to 2.6 mm into the seat as the camera found it (the pads slip)
     reference: place_by_mark
     level: true  # the camera saw no tilt; the given one is no better than none
+    level_given: true
+    height_from_camera: true
     mark_grasp_yaw: true
     mark_offset: [0, 0, 0.13, 180, 0, -90]
     offset_frame: world
-    offset: [0, 0, 0.0005, 0, 0, 90]
+    # 2.6 mm into the floor, the part's hold slipping down the pads: the press every later phase
+    # was tuned with (before the camera's height, the view's tilt put the seat 3.1 mm low at the
+    # Experiment-2 errors; docs/design_notes.md, session 25).
+    offset: [0, 0, -0.0026, 0, 0, 90]
     # z converged faster than x-y (12 took 0.39 s to settle within ε_arm): seed 13000's cycle
     # p95 4.08 → 4.00 s, the same error (docs/design_notes.md, session 19).
     K_xa: [12, 12, 20, 8, 8, 8]
@@ -906,6 +925,9 @@ phases:
     finish: arm
   release_pinch_2:
     <<: *release_pinch
+    description: open the fingers gently for 0.2 s (the pads off the part's faces); the arm holds
+    # 0.2 s: no eased grip before it here (the unload lets the part hang at its own weight).
+    min_duration: 0.2
     q_d: [-0.5236, -0.6, -0.5236, -0.6, 0, -2.0944]
   retreat_pinch_2:
     <<: *retreat_pinch

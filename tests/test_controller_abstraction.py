@@ -317,13 +317,20 @@ def test_level_drops_roll_and_pitch_keeping_the_heading():
     assert level(flat).rotation().InvertAndCompose(flat.rotation()).IsNearlyIdentity(1e-12)
 
 
-def test_level_phase_targets_the_given_place_without_its_tilt(plant):
-    """A ``level`` phase's target: the given place ∘ grasp, turned upright about its origin."""
+def test_level_given_phase_targets_the_given_place_without_its_tilt(plant):
+    """A ``level_given`` phase's target: the given place turned upright about its origin, ∘ grasp:
+    the grasp point where it lies in the part on the level frame, not turned with the given tilt
+    (levelled after composing, it stayed 0.4 mm aside here)."""
     from drake_kitting.controller.abstraction import level
 
-    p = params(reference="place", tool_point="palm", level=True)
+    p = params(reference="place", tool_point="palm", level=True, level_given=True)
     block, context = make(plant, p)
-    target = level(PLACE @ GRASP)
+    target = level(level(PLACE) @ GRASP)
+    # The grasp point as it lies in the part, on the level frame: 30 mm straight up.
+    expected = PLACE.translation() + level(PLACE).rotation() @ GRASP.translation()
+    assert np.allclose(target.translation(), expected, atol=1e-12)
+    assert expected[2] - PLACE.translation()[2] == pytest.approx(0.03, abs=1e-12)
+    assert np.linalg.norm(expected - level(PLACE @ GRASP).translation()) > 0.4e-3
     X_WP = palm_pose(plant)
     assert np.allclose(
         out(block, context, "pose_error")[0:3],
@@ -336,6 +343,22 @@ def test_level_phase_targets_the_given_place_without_its_tilt(plant):
     assert np.allclose(e, aa.angle() * aa.axis(), atol=1e-9)
     tilted = out(*make(plant, params(reference="place", tool_point="palm")), "pose_error")
     assert np.linalg.norm(tilted[3:6] - e) > 0.01  # PLACE's 0.02 rad pitch, dropped
+
+
+def test_plain_level_turns_the_composed_target_upright_about_its_own_origin(plant):
+    """Without ``level_given`` the target is the given place ∘ grasp, turned upright about the
+    grasp point: its position is the tilted composition's (the small cup's and 3-finger
+    places)."""
+    from drake_kitting.controller.abstraction import level
+
+    block, context = make(plant, params(reference="place", tool_point="palm", level=True))
+    X_WP = palm_pose(plant)
+    target = level(PLACE @ GRASP)
+    assert np.allclose(
+        out(block, context, "pose_error")[0:3],
+        target.translation() - X_WP.translation(),
+        atol=1e-12,
+    )
 
 
 def test_camera_enable_selects_the_feature():

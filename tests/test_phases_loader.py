@@ -211,6 +211,16 @@ phases:
             "phases.bad.K_cam",
             r"its x and y entries must be 0 with K_cam_from_view .*K_cam\[0\]\[0\] = 0.0006",
         ),
+        (
+            "  bad: {reference: place, height_from_camera: true}\n",
+            "phases.bad.height_from_camera",
+            "needs reference: place_by_mark",
+        ),
+        (
+            "  bad: {reference: place, level_given: true}\n",
+            "phases.bad.level_given",
+            "needs level: true and a reference pick, place, pick_by_view or place_by_mark",
+        ),
     ],
 )
 def test_k_cam_from_view_needs_visual_feedback_and_no_given_pixel_scale(

@@ -6,6 +6,7 @@ import pytest
 from pydrake.systems.framework import EventStatus
 
 from drake_kitting.config.params import load_params
+from drake_kitting.config.part import grasp_pose_in_part
 from drake_kitting.config.phases import load_task
 from drake_kitting.kitting import part_family
 from drake_kitting.kitting.experiments import PICK_ERROR_2, PLACE_ERROR_2
@@ -70,3 +71,36 @@ def test_a_light_part_is_not_flung_by_the_release(tmp_path):
         tmp_path, "phases:\n  unload_pinch_2: {offset: [0, 0, 0, 0, 0, 0]}\n"
     )
     assert pressed > 0.8e-3
+
+
+@pytest.mark.slow
+def test_the_2_finger_place_goes_to_the_seat_s_height_as_the_camera_s_depth_sees_it():
+    """The given place 3 mm low (the Monte Carlo's bound) and rolled 1.5°: two facing pads cannot
+    feel the floor, so the descent's height is the camera's (the fixture's plane in its depth
+    image, ``height_from_camera``). The hand ends where it would over the true seat, within
+    the arm's settling; with the given height it ended 6 mm off (the error and the view's
+    tilt) and the peg was not seated (2.0 mm)."""
+    error = list(PLACE_ERROR_2)
+    error[2] = -3.0
+    spec = TrialSpec(
+        part="plastic_peg", pick_error=list(PICK_ERROR_2), place_error=error, seed=25001
+    )
+    trial = build_trial(spec)
+    names = trial.controller.task.phase_names
+    seen = {}
+
+    def monitor(root):
+        name = names[int(trial.controller.output("phase_id", root)[0])]
+        if name == "unload_pinch_2" and "z" not in seen:
+            seen["z"] = trial.controller.output("tool_pose", root).translation()[2]
+        return EventStatus.DidNothing()
+
+    trial.station.attach(trial.simulator, monitor)
+    record, _ = run_trial(spec, trial=trial)
+    phases = dict(trial.controller.task.phases)
+    offset = phases["descend_to_seat_by_mark_pinch_2"].offset[2]
+    # The target: the true seat (level) composed with the grasp point, then the offset's z.
+    X_WS = true_seat_pose(trial.scenario, trial.part)
+    expected = (X_WS @ grasp_pose_in_part(trial.part)).translation()[2] + offset
+    assert abs(seen["z"] - expected) < 0.3e-3
+    assert record.success, record.failure_reason

@@ -31,6 +31,7 @@ from drake_kitting.station.vision import (
     Features,
     FeatureSpec,
     extract_features,
+    fit_plane,
     pixels_per_meter,
     validate_feature_spec,
     wrap_half_pi,
@@ -529,3 +530,112 @@ def test_a_yaw_window_picks_the_bar_not_a_larger_blob_of_another_shape():
     # Turned out of the window, the bar is not the feature either.
     off = FeatureSpec(**{**spec.__dict__, "reference_yaw": angle + 0.5, "max_yaw_error": 0.2})
     assert not extract_features(img, off).valid
+
+
+# ---------------------------------------------------------------- the fixture's plane (depth)
+
+PLANE_TILT = math.radians(1.5)  # the fixture's roll, about world x
+PLANE_DEPTH = 0.130  # the camera's height over the plane's point under it
+PLANE_GATE = 0.004
+
+
+def build_plane_scene(focal_scale: float = 1.0):
+    """A white plate rolled 1.5° with a black bar on it, a 6 mm wall and a grey box 30 mm nearer
+    (the held part) in view, seen by an RgbdSensor 130 mm above, looking straight down; the
+    extractor fits the plate with the pinhole ``focal_scale`` times the true one. Returns the
+    diagram, the true camera info and X_WC."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.001)
+    scene_graph.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams()))
+    X_WF = RigidTransform(RotationMatrix.MakeXRotation(PLANE_TILT), [0.0, 0.0, 0.0])
+    world = plant.world_body()
+
+    def box(name, xyz, size, rgba):
+        plant.RegisterVisualGeometry(world, X_WF @ RigidTransform(xyz), Box(*size), name, rgba)
+
+    box("plate", [0, 0, -0.0075], [0.3, 0.3, 0.015], np.array([1.0, 1.0, 1.0, 1.0]))
+    box("bar", [0.005, 0.004, 0.00025], [0.024, 0.006, 0.0005], np.array([0.0, 0.0, 0.0, 1.0]))
+    box("wall", [-0.045, 0.0, 0.003], [0.008, 0.2, 0.006], np.array([0.9, 0.9, 0.9, 1.0]))
+    box("held", [0.03, -0.025, 0.045], [0.03, 0.03, 0.03], np.array([0.5, 0.5, 0.5, 1.0]))
+    plant.Finalize()
+    info = CameraInfo(W, H, math.radians(60.0))
+    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 2.0), RigidTransform())
+    X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, PLANE_DEPTH])
+    sensor = builder.AddSystem(
+        RgbdSensor(
+            scene_graph.world_frame_id(),
+            X_WC,
+            ColorRenderCamera(core, False),
+            DepthRenderCamera(core, DepthRange(0.01, 2.0)),
+        )
+    )
+    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    # The bar (along x_W: image angle 0), not the held box's or the wall's shaded sides.
+    spec = FeatureSpec(
+        kind="dark_blob",
+        tolerance=60.0,
+        min_area_px=20.0,
+        max_area_px=5000.0,
+        max_yaw_error=0.2,
+        plane_gate_m=PLANE_GATE,
+    )
+    extractor = builder.AddSystem(
+        CameraFeatureExtractor(
+            spec,
+            rate_hz=RATE_HZ,
+            focal_px=info.focal_x() * focal_scale,
+            centre_px=((W - 1) / 2.0, (H - 1) / 2.0),
+        )
+    )
+    builder.Connect(sensor.color_image_output_port(), extractor.GetInputPort("color_image"))
+    builder.Connect(sensor.depth_image_32F_output_port(), extractor.GetInputPort("depth_image"))
+    builder.ExportInput(extractor.GetInputPort("enable"), "enable")
+    builder.ExportOutput(extractor.GetOutputPort("camera_plane"), "camera_plane")
+    return builder.Build(), info, X_WC, X_WF
+
+
+def _plane_seen(focal_scale: float = 1.0, enable: float = 1.0):
+    diagram, info, X_WC, X_WF = build_plane_scene(focal_scale)
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    diagram.GetInputPort("enable").FixValue(context, [enable])
+    simulator.AdvanceTo(2.5 / RATE_HZ)
+    return diagram.GetOutputPort("camera_plane").Eval(context).copy(), X_WC, X_WF
+
+
+def test_the_fixture_s_plane_is_read_from_the_depth_image_past_a_held_part_and_a_wall():
+    """The plate's true plane in the camera frame: n = R_CW z_F (away from the camera), d its
+    distance. The held part (30 mm nearer), the wall's top (6 mm up) and the bar (0.5 mm proud)
+    must not pull it."""
+    plane, X_WC, X_WF = _plane_seen()
+    assert plane[0] == 1.0
+    n_true = X_WC.rotation().inverse() @ -X_WF.rotation().matrix()[:, 2]
+    d_true = float(n_true @ (X_WC.inverse() @ X_WF.translation()))
+    assert np.degrees(np.arccos(np.clip(plane[1:4] @ n_true, -1, 1))) < 0.05
+    assert plane[4] == pytest.approx(d_true, abs=5e-5)
+    assert d_true == pytest.approx(PLANE_DEPTH * math.cos(PLANE_TILT), abs=1e-9)  # as meant
+
+
+def test_a_wrong_focal_length_tilts_the_plane_but_keeps_its_depth_on_the_optical_axis():
+    """Back-projected with a focal 20 % long, the plane's slope reads 20 % steep, while where it
+    crosses the optical axis (d / n_z) stays: the height the controller uses is measured along
+    the axis, whatever the camera's scale error."""
+    true, _, _ = _plane_seen(1.0)
+    wrong, _, _ = _plane_seen(1.2)
+    assert wrong[0] == 1.0
+    assert wrong[4] / wrong[3] == pytest.approx(true[4] / true[3], abs=5e-5)
+    slope = lambda p: math.hypot(p[1], p[2]) / p[3]  # noqa: E731
+    assert slope(true) == pytest.approx(math.tan(PLANE_TILT), rel=0.01)
+    assert slope(wrong) == pytest.approx(1.2 * slope(true), rel=0.01)
+
+
+def test_no_plane_without_the_feature_or_a_depth_image():
+    plane, _, _ = _plane_seen(enable=0.0)
+    np.testing.assert_array_equal(plane, np.zeros(5))
+    f = extract_features(rotated_rect((160.0, 120.0), 40.0, 12.0, 0.3, color=(0, 0, 0)), DARK)
+    np.testing.assert_array_equal(
+        fit_plane(np.full((H, W), np.inf), f, 0.004, 200.0, (159.5, 119.5)), np.zeros(5)
+    )
+    np.testing.assert_array_equal(
+        fit_plane(np.full((H, W), 0.1), Features.none(), 0.004, 200.0, (159.5, 119.5)), np.zeros(5)
+    )

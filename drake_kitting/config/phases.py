@@ -167,6 +167,21 @@ class Phase:
       by-mark place: the camera corrects position and yaw but cannot see a tilt, and the given
       tilt is as uncertain as the true one (a 1.5° error landed the 1 cm part's far end first
       and it pivoted 1.3 mm as it went flat).
+    * ``level_given`` (with ``level``, a pick or place reference): the given pose itself is
+      levelled about its origin before the grasp point is placed on it, so that the grasp point
+      lies where it does in the part, straight up on the level frame; plain ``level`` turns the
+      composed target upright, which leaves a grasp point h above the origin h sin θ aside (θ
+      the given tilt: 0.56 mm for 21 mm at 1.5°, at the pick and again at the place). The small
+      cup's and the 3-finger places keep plain ``level`` (measured: the 1 cm part's Experiment-2
+      error 0.23 → 0.34 mm with it; docs/design_notes.md, session 25).
+    * ``height_from_camera`` (our addition; ``reference: place_by_mark`` only): the target's
+      height comes from the fixture's top as the palm camera's depth image saw it around the
+      mark at the end of the mark's visual feedback (``station/vision.py``, ``fit_plane``), not
+      from the given pose: the seat is put at the given pose's height above the given mark's
+      plane, on the plane measured. The paper's Δcam has no depth; a part held by two facing
+      pads cannot feel the floor (eq. 6 sees no vertical load), so the given height's error
+      (±3 mm in the Monte Carlo) was the place's. Without a measured plane the given height
+      stands.
     * ``camera_feature``: what a vision phase (i_VFB = 1) looks for: ``mark`` (the guide mark)
       or ``part`` (the part's own visual feature, from its part file).
     * ``f_fng_ref``: per-finger set-point of eq. (4)'s force integral [m of pad push-in]; the
@@ -230,6 +245,8 @@ class Phase:
     view_offset: list[float] = vec(6)
     mark_grasp_yaw: bool = False
     level: bool = False
+    level_given: bool = False
+    height_from_camera: bool = False
     camera_feature: str = field(default="mark", metadata={"choices": CAMERA_FEATURES})
     tool_point: str = field(default="palm", metadata={"choices": TOOL_POINTS})
     pinch_weights: list[float] = vec(3, [0.25, 0.25, 0.5], nonnegative=True)
@@ -669,6 +686,18 @@ def _validate_phase(phase: Phase, file, path) -> None:
     if phase.offset_frame == "world" and phase.reference in ("none", "current"):
         raise InputError(
             file, f"{path}.offset_frame", "'world' needs a given-pose reference (pick, place, ...)"
+        )
+    if phase.level_given and not (
+        phase.level and phase.reference in ("pick", "place", "pick_by_view", "place_by_mark")
+    ):
+        raise InputError(
+            file,
+            f"{path}.level_given",
+            "needs level: true and a reference pick, place, pick_by_view or place_by_mark",
+        )
+    if phase.height_from_camera and phase.reference != "place_by_mark":
+        raise InputError(
+            file, f"{path}.height_from_camera", "needs reference: place_by_mark (the mark's view)"
         )
     if phase.K_cam_from_view and phase.i_VFB != 1:
         raise InputError(

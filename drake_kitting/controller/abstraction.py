@@ -260,12 +260,27 @@ def _untwisted(R_WC: RotationMatrix, R_WE: RotationMatrix) -> RotationMatrix:
     return R_WC @ RotationMatrix.MakeZRotation(-psi)
 
 
+def _on_plane(X_WS: RigidTransform, given_S, given_M, plane) -> RigidTransform:
+    """``X_WS`` (the seat as vision corrected it) moved vertically onto the measured plane
+    ``[valid, m, e]`` (m·p = e, m up) at the height the given poses put it above the given
+    mark's plane (``phases.py``, ``height_from_camera``); as it is without a plane."""
+    if plane[0] < 0.5:
+        return X_WS
+    z_M = given_M.rotation().matrix()[:, 2]
+    h = float(z_M @ (given_S.translation() - given_M.translation()))
+    m, e = np.asarray(plane[1:4], dtype=float), float(plane[4])
+    x, y, _ = X_WS.translation()
+    z = (e + h - m[0] * x - m[1] * y) / m[2]
+    return RigidTransform(X_WS.rotation(), [x, y, z])
+
+
 class Abstraction(LeafSystem):
     """Raw-layer signals → Δx, f_hnd, Δf_fng, f_fng, q_act, |v_arm|, |q̇_act| (eqs. 5-7).
 
     Input ports: arm_position (6, rad), arm_velocity (6, rad/s), finger_position (6, rad),
     finger_velocity (6, rad/s), pad_readings (18), suction_pressure (6, kPa),
-    camera_features (5: valid, du, dv, dyaw, yaw_valid), q_cmd (6, the hand command in force),
+    camera_features (5: valid, du, dv, dyaw, yaw_valid), camera_plane (5: valid, n, d; the
+    fixture's plane under the mark, camera frame; optional), q_cmd (6, the hand command in force),
     phase_parameters (abstract), pick_pose, place_pose (abstract RigidTransform: the given
     part poses X_W,part, with their errors), grasp_point (abstract RigidTransform X_part,G).
 
@@ -305,6 +320,8 @@ class Abstraction(LeafSystem):
         self._pads = vin("pad_readings", hg.NUM_CUPS * hg.READINGS_PER_CUP)
         self._pressure = vin("suction_pressure", hg.NUM_CUPS)
         self._camera = vin("camera_features", 5)
+        #: [valid, n, d]: the fixture's plane n·p = d under the mark, camera frame (optional).
+        self._plane = vin("camera_plane", 5)
         self._q_cmd = vin("q_cmd", _NJ)
         self._params = self.DeclareAbstractInputPort("phase_parameters", Value[object](None))
         self._pick = self.DeclareAbstractInputPort("pick_pose", Value(RigidTransform()))
@@ -326,6 +343,9 @@ class Abstraction(LeafSystem):
         #: tick of a vision phase with a valid feature, and whether that feature had a yaw (1/0):
         #: the by-view references add the motion to C, and keep C's turn only if it was seen.
         self._s_vfb = int(self.DeclareDiscreteState(np.zeros(7)))
+        #: The camera's plane of the fixture at the last tick of a vision phase with a valid
+        #: feature, in world: [valid, m (3, up), e] with m·p = e (for ``height_from_camera``).
+        self._s_plane = int(self.DeclareDiscreteState(np.zeros(5)))
         # The bus: computed once per tick (a cached output), the named outputs read from it.
         self._data = self.DeclareAbstractOutputPort(
             "abstract_data",
@@ -393,6 +413,23 @@ class Abstraction(LeafSystem):
             vfb = discrete_state.get_mutable_value(self._s_vfb)
             vfb[0:6] = d.delta_x
             vfb[6] = self._eval_camera(context)[4]
+            if self._plane.HasValue(context):
+                discrete_state.get_mutable_value(self._s_plane)[:] = self._plane_in_world(
+                    self._plane.Eval(context), d.X_WP_matrix
+                )
+
+    @staticmethod
+    def _plane_in_world(plane, X_WP_matrix) -> np.ndarray:
+        """The camera's plane ``[valid, n_C, d]`` (n·p = d, n away from the camera) in world,
+        turned to face up: ``[valid, m, e]``, m·p = e, m_z > 0; zeros if there is none."""
+        if plane[0] < 0.5:
+            return np.zeros(5)
+        X_WC = RigidTransform(X_WP_matrix) @ RigidTransform(_CAMERA_IN_P)
+        n_W = X_WC.rotation().matrix() @ np.asarray(plane[1:4], dtype=float)
+        d_W = float(plane[4]) + float(n_W @ X_WC.translation())
+        if n_W[2] < 0.0:
+            n_W, d_W = -n_W, -d_W
+        return np.array([1.0, *n_W, d_W])
 
     def _compute(self, context, value) -> None:
         """This tick's bus: the kinematics, f_hnd (eq. 6), the phase-entry record, Δx (eq. 5),
@@ -560,11 +597,20 @@ class Abstraction(LeafSystem):
                         given = self._pick.Eval(context)
                         expected = given @ self._feature.Eval(context) @ p.X_view_offset
                     vfb = context.get_discrete_state(self._s_vfb).get_value()
-                    given = self._vision_correction(d, e, old, expected, vfb) @ given
+                    corrected = self._vision_correction(d, e, old, expected, vfb) @ given
+                    if p.height_from_camera:
+                        plane = context.get_discrete_state(self._s_plane).get_value()
+                        corrected = _on_plane(corrected, given, self._mark.Eval(context), plane)
+                    given = corrected
                 else:
                     given_port = self._pick if p.reference == Reference.PICK else self._place
                     given = given_port.Eval(context)
                 X_PG = self._grasp.Eval(context)
+                if p.level_given:
+                    # The given pose's roll and pitch dropped before the grasp point is placed
+                    # on it: levelled after, a grasp point h above a pose tilted by θ would
+                    # stay h sin θ aside (phases.py, ``level_given``).
+                    given = level(given)
                 if p.offset_in_part:
                     X_target = given @ p.X_RT @ X_PG
                 else:

@@ -7,7 +7,8 @@
 
 Input ports of the controller (names = the station's outputs they connect to):
 ``arm_position``, ``arm_velocity``, ``finger_position``, ``finger_velocity``, ``pad_readings``,
-``suction_pressure``, ``camera_features`` (from the camera feature extractor), and the upper
+``suction_pressure``, ``camera_features`` and ``camera_plane`` (from the camera feature
+extractor; the plane is optional, read only by phases with ``height_from_camera``), and the upper
 system's ``pick_pose``, ``place_pose`` (abstract RigidTransform: the given part poses in world,
 with their errors), ``grasp_point`` (abstract RigidTransform X_part,G), ``mark_pose`` (the
 given pose of the place fixture's visual mark, with the place pose's error) and
@@ -162,7 +163,7 @@ def build_controller(
     wire(arm, "x_cmd", twist)
     wire(abstraction, "abstract_data", twist)
 
-    for port in (*RAW_INPUTS, "camera_features", *UPPER_INPUTS):
+    for port in (*RAW_INPUTS, "camera_features", "camera_plane", *UPPER_INPUTS):
         b.ExportInput(abstraction.GetInputPort(port), port)
 
     b.ExportOutput(twist.GetOutputPort("arm_joint_rate_command"), "arm_joint_rate_command")
@@ -231,3 +232,15 @@ def connect_to_station(builder: DiagramBuilder, controller: Controller, station,
             builder.Connect(
                 station.GetOutputPort("camera_image"), features.GetInputPort("color_image")
             )
+            connect_depth(builder, controller, station, features)
+
+
+def connect_depth(builder: DiagramBuilder, controller: Controller, station, features) -> None:
+    """The palm camera's depth image → the feature extractor's plane fit → the controller's
+    ``camera_plane`` (read by the phases with ``height_from_camera``)."""
+    builder.Connect(
+        station.GetOutputPort("camera_depth_image"), features.GetInputPort("depth_image")
+    )
+    builder.Connect(
+        features.GetOutputPort("camera_plane"), controller.diagram.GetInputPort("camera_plane")
+    )

@@ -218,6 +218,10 @@ class PhaseParameters:
     mark_grasp_yaw: bool = False
     #: The target is levelled: its approach axis turned onto the vertical (phases.py, ``level``).
     level: bool = False
+    #: The given pose levelled before the grasp point is placed on it (phases.py).
+    level_given: bool = False
+    #: The target's height from the camera's plane of the fixture (phases.py).
+    height_from_camera: bool = False
     #: The fingers (0-based) on each side of the part: eq. (4)'s force integrand regulates the
     #: squeeze and the shares within a side (phases.py, ``grip_sides``); () = per finger.
     grip_sides: tuple = ()
@@ -289,6 +293,8 @@ class PhaseParameters:
             X_view_offset=pose6(phase.view_offset),
             mark_grasp_yaw=bool(phase.mark_grasp_yaw),
             level=bool(phase.level),
+            level_given=bool(phase.level_given),
+            height_from_camera=bool(phase.height_from_camera),
             grip_sides=tuple(tuple(f - 1 for f in side) for side in phase.grip_sides if side),
             offset_in_part=phase.offset_frame == "part",
             offset_in_world=phase.offset_frame == "world",

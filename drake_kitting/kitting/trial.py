@@ -50,6 +50,7 @@ from drake_kitting.controller.diagram import (
     RAW_INPUTS,
     RAW_OUTPUTS,
     build_controller,
+    connect_depth,
     connect_to_station,
 )
 from drake_kitting.controller.goal_judgement import describe_failure
@@ -264,6 +265,9 @@ MARK_YAW_WINDOW = 0.2
 #: The mark's pixel area is looked for within these factors of its area as seen from the task's
 #: mark view (a dark pad or finger in the image is larger, a speck smaller).
 MARK_AREA_FACTORS = (0.5, 2.0)
+#: The fixture's top is fitted to the pixels within this of the mark's depth [m]
+#: (``FeatureSpec.plane_gate_m``): the given heights' error (±3 mm) would not move it out.
+MARK_PLANE_GATE = 0.004
 
 
 def _mark_area_px(task, camera, area: float) -> tuple[float, float]:
@@ -610,11 +614,19 @@ def _add_camera_features(builder, inputs, task, station, controller, injector, b
         # The bar, not another dark blob of its size (a hollow part's shadowed inside): seen
         # within the given pose's yaw error and the view's, far inside this.
         max_yaw_error=MARK_YAW_WINDOW,
+        # The fixture's top around the mark, for phases with height_from_camera: the held part
+        # and the fingers are 15+ mm nearer, the guide's walls 6 mm up.
+        plane_gate_m=MARK_PLANE_GATE,
     )
     part_feature.reference_px = centre
     # Selected by camera_enable: 1 the guide mark, 2 the part (phases.CAMERA_FEATURES).
     features = builder.AddSystem(
-        CameraFeatureExtractor([mark, part_feature], rate_hz=camera.rate_hz)
+        CameraFeatureExtractor(
+            [mark, part_feature],
+            rate_hz=camera.rate_hz,
+            focal_px=camera.nominal_focal_px(),
+            centre_px=optical_centre(camera),
+        )
     )
     features.set_name("camera_feature_extractor")
     _connect(builder, controller, station.diagram, features, injector)
@@ -701,6 +713,7 @@ def _connect(builder, controller, station, features, injector) -> None:
                 "camera_image",
                 features.GetInputPort("color_image"),
             )
+            connect_depth(builder, controller, station, features)
 
 
 def run_trial(spec: TrialSpec, trial_index: int = 0, meshcat=None, trial: Trial | None = None):

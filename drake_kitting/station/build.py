@@ -16,6 +16,7 @@ output                         size   meaning
 ``suction_pressure``           6      measured vacuum per cup [kPa]
 ``camera_image``               image  palm camera RGBA, taken at the frame rate while enabled
 ``camera_frame_count``         1      frames taken so far (each one a render)
+``camera_depth_image``         image  palm camera depths [m], rendered when read (the plane fit)
 ``ground_truth_body_poses``    list   **scoring only**: true poses of every body
 ``ground_truth_suction_seal``  6      **scoring only**: each cup's seal factor
 ``query_object``               —      SceneGraph queries (visualisation, tests)
@@ -366,6 +367,8 @@ def make_station(
         builder.Connect(sensor.color_image_output_port(), shutter.GetInputPort("color_image"))
         builder.ExportOutput(shutter.GetOutputPort("camera_image"), "camera_image")
         builder.ExportOutput(shutter.GetOutputPort("camera_frame_count"), "camera_frame_count")
+        # Rendered when evaluated (the feature extractor's plane fit, at its frame's instant).
+        builder.ExportOutput(sensor.depth_image_32F_output_port(), "camera_depth_image")
         inputs["camera_enable"] = shutter.GetInputPort("camera_enable")
     for name, port in inputs.items():
         builder.ExportInput(port, name)

@@ -43,7 +43,7 @@ import cv2
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem
-from pydrake.systems.sensors import ImageRgba8U
+from pydrake.systems.sensors import ImageDepth32F, ImageRgba8U
 
 from drake_kitting.errors import InputError
 
@@ -67,6 +67,17 @@ MAX_SQUARE_ELONGATION = 0.12
 
 #: Layout of the ``camera_features`` output port and of the extractor's discrete state.
 CAMERA_FEATURES_SIZE = 5  # [valid, du, dv, dyaw, yaw_valid]
+#: Layout of the ``camera_plane`` output port: [valid, n_x, n_y, n_z, d], the plane n·p = d in
+#: the camera frame (|n| = 1, pointing away from the camera; d > 0 its distance) [m].
+CAMERA_PLANE_SIZE = 5
+#: The plane is fitted to every PLANE_STEP-th pixel of each PLANE_STEP-th row.
+PLANE_STEP = 2
+#: A plane needs at least this many sampled pixels (after trimming) to be reported.
+PLANE_MIN_PIXELS = 200
+#: The fit's passes keep the pixels within these of the previous pass's plane [m]: the first
+#: drops a wall's side seen edge-on, the last the patch and the bar under the mark (0.2 and
+#: 0.5 mm proud of the fixture's top).
+PLANE_TRIM_M = (1e-3, 1e-4)
 
 
 @dataclass
@@ -99,6 +110,10 @@ class FeatureSpec:
             guide mark, a bar, is told so from other dark blobs of its size in view: a hollow
             part's shadowed inside alternated with it frame by frame and the alignment timed
             out (docs/design_notes.md, session 15).
+        plane_gate_m: > 0: with a depth image, also fit the plane the feature lies on
+            (:func:`fit_plane`) to the pixels whose depth is within this [m] of the feature's
+            median depth (the guide mark's fixture top, not the held part or the walls' tops,
+            6 mm up); 0 (the default): no plane.
     """
 
     kind: str = "dark_blob"
@@ -111,6 +126,7 @@ class FeatureSpec:
     reference_shift_px: list[float] = field(default_factory=list)
     reference_size_px: float = 0.0
     max_yaw_error: float = 0.0
+    plane_gate_m: float = 0.0
 
 
 def _finite(x) -> bool:
@@ -154,6 +170,8 @@ def validate_feature_spec(spec: FeatureSpec, file, field: str) -> None:
         bad("reference_yaw", f"must be finite; got {spec.reference_yaw}")
     if not (_finite(spec.max_yaw_error) and float(spec.max_yaw_error) >= 0.0):
         bad("max_yaw_error", f"must be finite and >= 0; got {spec.max_yaw_error}")
+    if not (_finite(spec.plane_gate_m) and float(spec.plane_gate_m) >= 0.0):
+        bad("plane_gate_m", f"must be finite and >= 0; got {spec.plane_gate_m}")
     shift = list(spec.reference_shift_px)
     if len(shift) not in (0, 2) or not all(_finite(c) for c in shift):
         bad("reference_shift_px", f"must be 2 finite entries [du, dv] (or none); got {shift}")
@@ -193,6 +211,8 @@ class Features:
     centroid_px: tuple[float, float] = (math.nan, math.nan)
     yaw_defined: bool = False
     yaw_period: float = math.pi
+    #: The blob's pixels: ``(x, y, mask)``, its bounding box's corner and a 0/1 mask over it.
+    blob: tuple | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def none(cls) -> "Features":
@@ -383,7 +403,60 @@ def extract_features(rgba: np.ndarray, spec: FeatureSpec) -> Features:
         centroid_px=(u, v),
         yaw_defined=yaw_defined,
         yaw_period=period,
+        blob=(x, y, roi),
     )
+
+
+def fit_plane(
+    depth: np.ndarray, features: Features, gate_m: float, focal_px: float, centre_px
+) -> np.ndarray:
+    """The plane the feature lies on, from a depth image: ``[valid, n_x, n_y, n_z, d]``
+    (:data:`CAMERA_PLANE_SIZE`; all 0 when there is none).
+
+    ``depth``: H×W (or H×W×1) float depths along the optical axis [m] (Drake's
+    ``ImageDepth32F``; non-finite or ≤ 0 where nothing was seen). The pixels within ``gate_m``
+    of the feature blob's median depth are back-projected with the pinhole ``focal_px`` and
+    ``centre_px`` (u, v): a point is D (x_n, y_n, 1), x_n = (u - c_u) / f, so on a plane n·p = d,
+    1/D = (n_x x_n + n_y y_n + n_z) / d — linear in (x_n, y_n), fitted by least squares, with
+    the passes of :data:`PLANE_TRIM_M`. A focal length off by a factor scales x_n and y_n and so
+    the plane's tilt, not its distance along the optical axis. Our addition: the paper's Δcam
+    has no depth (see ``controller/abstraction.py``, ``height_from_camera``).
+    """
+    out = np.zeros(CAMERA_PLANE_SIZE)
+    if not features.valid or features.blob is None:
+        return out
+    D = np.asarray(depth, dtype=float)
+    if D.ndim == 3:
+        D = D[:, :, 0]
+    x0, y0, roi = features.blob
+    h, w = roi.shape
+    on_blob = D[y0 : y0 + h, x0 : x0 + w][roi.astype(bool)]
+    on_blob = on_blob[np.isfinite(on_blob) & (on_blob > 0.0)]
+    if on_blob.size == 0:
+        return out
+    D_mark = float(np.median(on_blob))
+    sample = D[::PLANE_STEP, ::PLANE_STEP]
+    v, u = np.mgrid[0 : D.shape[0] : PLANE_STEP, 0 : D.shape[1] : PLANE_STEP]
+    keep = np.isfinite(sample) & (sample > 0.0) & (np.abs(sample - D_mark) <= gate_m)
+    d_px = sample[keep]
+    A = np.column_stack([(u[keep] - centre_px[0]) / focal_px, (v[keep] - centre_px[1]) / focal_px])
+    A = np.column_stack([A, np.ones(len(d_px))])
+    inverse = 1.0 / d_px if d_px.size else d_px
+    coef = None
+    for trim in (None, *PLANE_TRIM_M):
+        if trim is not None:
+            near = np.abs(d_px - 1.0 / (A @ coef)) <= trim
+            A, d_px, inverse = A[near], d_px[near], inverse[near]
+        if d_px.size < PLANE_MIN_PIXELS:
+            return out
+        coef = np.linalg.lstsq(A, inverse, rcond=None)[0]
+        if not coef[2] > 0.0:
+            return out
+    norm = float(np.linalg.norm(coef))
+    out[0] = 1.0
+    out[1:4] = coef / norm
+    out[4] = 1.0 / norm
+    return out
 
 
 def pixels_per_meter(camera_info, depth_m: float) -> np.ndarray:
@@ -406,9 +479,16 @@ class CameraFeatureExtractor(LeafSystem):
         enable: size 1; ``> 0.5`` means a vision phase (i_VFB = 1), and its rounded value k
             selects which feature to look for: ``specs[k - 1]`` (1: the first, e.g. the guide
             mark; 2: the second, e.g. the part's own feature at the pick).
-    Output port:
+        depth_image: ``ImageDepth32F`` (e.g. ``RgbdSensor.depth_image_32F_output_port()``),
+            optional: read only for a feature with ``plane_gate_m`` > 0, at the instant its
+            colour frame was taken (the shutter's, at the same rate and phase).
+    Output ports:
         camera_features: ``[valid, du, dv, dyaw, yaw_valid]`` (pixels, pixels, rad, 0/1; see
             :meth:`Features.as_vector`).
+        camera_plane: ``[valid, n_x, n_y, n_z, d]``, the plane under the feature in the camera
+            frame (:func:`fit_plane`), for a feature with ``plane_gate_m`` > 0 and a connected
+            ``depth_image``; else zeros. ``focal_px`` and ``centre_px`` are the pinhole's
+            (the nominal camera's, as the phases' K_cam).
 
     A periodic discrete update at ``rate_hz`` stores the latest of these; the
     first update after ``enable`` turns on or changes feature only arms it (a frame held by a
@@ -420,7 +500,14 @@ class CameraFeatureExtractor(LeafSystem):
     frame, so no stale features from an earlier vision phase are ever reported.
     """
 
-    def __init__(self, spec, rate_hz: float = 60.0, offset_sec: float = 0.0):
+    def __init__(
+        self,
+        spec,
+        rate_hz: float = 60.0,
+        offset_sec: float = 0.0,
+        focal_px: float = 0.0,
+        centre_px=(0.0, 0.0),
+    ):
         super().__init__()
         specs = [spec] if isinstance(spec, FeatureSpec) else list(spec)
         if not specs:
@@ -436,7 +523,13 @@ class CameraFeatureExtractor(LeafSystem):
             "color_image", AbstractValue.Make(ImageRgba8U())
         )
         self._enable_port = self.DeclareVectorInputPort("enable", 1)
+        self._depth_port = self.DeclareAbstractInputPort(
+            "depth_image", AbstractValue.Make(ImageDepth32F())
+        )
+        self._focal_px = float(focal_px)
+        self._centre_px = (float(centre_px[0]), float(centre_px[1]))
         self._state_index = self.DeclareDiscreteState(CAMERA_FEATURES_SIZE)
+        self._plane_index = self.DeclareDiscreteState(CAMERA_PLANE_SIZE)
         #: The selector the stored features were found with (none are reported under another).
         self._selector_index = self.DeclareDiscreteState(1)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / self.rate_hz, offset_sec, self._update)
@@ -446,6 +539,16 @@ class CameraFeatureExtractor(LeafSystem):
             self._calc_output,
             prerequisites_of_calc={
                 self.discrete_state_ticket(self._state_index),
+                self.discrete_state_ticket(self._selector_index),
+                self.input_port_ticket(self._enable_port.get_index()),
+            },
+        )
+        self.DeclareVectorOutputPort(
+            "camera_plane",
+            CAMERA_PLANE_SIZE,
+            self._calc_plane,
+            prerequisites_of_calc={
+                self.discrete_state_ticket(self._plane_index),
                 self.discrete_state_ticket(self._selector_index),
                 self.input_port_ticket(self._enable_port.get_index()),
             },
@@ -474,14 +577,24 @@ class CameraFeatureExtractor(LeafSystem):
             # The first update after switching on (or to another feature) may see a frame held
             # from before (a shutter samples at the same instants): skip it (selector -k).
             discrete_state.set_value(int(self._state_index), np.zeros(CAMERA_FEATURES_SIZE))
+            discrete_state.set_value(int(self._plane_index), np.zeros(CAMERA_PLANE_SIZE))
             discrete_state.set_value(int(self._selector_index), np.array([-float(k)]))
             return EventStatus.Succeeded()
+        plane = np.zeros(CAMERA_PLANE_SIZE)
         if k:
             image = self._image_port.Eval(context)
-            value = extract_features(image.data, self._specs[k - 1]).as_vector()
+            spec = self._specs[k - 1]
+            found = extract_features(image.data, spec)
+            value = found.as_vector()
+            gate = float(spec.plane_gate_m)
+            if found.valid and gate > 0.0 and self._focal_px > 0.0:
+                if self._depth_port.HasValue(context):
+                    depth = self._depth_port.Eval(context).data
+                    plane = fit_plane(depth, found, gate, self._focal_px, self._centre_px)
         else:
             value = np.zeros(CAMERA_FEATURES_SIZE)
         discrete_state.set_value(int(self._state_index), value)
+        discrete_state.set_value(int(self._plane_index), plane)
         discrete_state.set_value(int(self._selector_index), np.array([float(k)]))
         return EventStatus.Succeeded()
 
@@ -491,3 +604,10 @@ class CameraFeatureExtractor(LeafSystem):
             output.SetFromVector(context.get_discrete_state(self._state_index).value())
         else:
             output.SetFromVector(np.zeros(CAMERA_FEATURES_SIZE))
+
+    def _calc_plane(self, context, output):
+        k = self._selector(context)
+        if k and context.get_discrete_state(self._selector_index).value()[0] == k:
+            output.SetFromVector(context.get_discrete_state(self._plane_index).value())
+        else:
+            output.SetFromVector(np.zeros(CAMERA_PLANE_SIZE))
