@@ -326,6 +326,23 @@ DISC_RADIUS = 0.010
 RATE_HZ = 60.0
 
 
+def _down_camera(builder, scene_graph, info, height):
+    """An RgbdSensor (renderer "vtk") at ``height`` over the world origin, looking straight
+    down (z_C = -z_W, x_C = x_W, y_C = -y_W), wired to ``scene_graph``; returns it and X_WC."""
+    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 2.0), RigidTransform())
+    X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, height])
+    sensor = builder.AddSystem(
+        RgbdSensor(
+            scene_graph.world_frame_id(),
+            X_WC,
+            ColorRenderCamera(core, False),
+            DepthRenderCamera(core, DepthRange(0.01, 2.0)),
+        )
+    )
+    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    return sensor, X_WC
+
+
 def build_rendered_scene():
     """Black Ø20 mm disc (free body, no gravity) on a white box, RgbdSensor 0.1 m above it."""
     builder = DiagramBuilder()
@@ -349,18 +366,7 @@ def build_rendered_scene():
     plant.Finalize()
 
     info = CameraInfo(W, H, math.radians(75.0))
-    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 2.0), RigidTransform())
-    # Looking straight down: z_C = -z_W, x_C = x_W, y_C = -y_W.
-    X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, CAMERA_HEIGHT])
-    sensor = builder.AddSystem(
-        RgbdSensor(
-            scene_graph.world_frame_id(),
-            X_WC,
-            ColorRenderCamera(core, False),
-            DepthRenderCamera(core, DepthRange(0.01, 2.0)),
-        )
-    )
-    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    sensor, _ = _down_camera(builder, scene_graph, info, CAMERA_HEIGHT)
     counter = builder.AddSystem(CountingImagePassThrough())
     builder.Connect(sensor.color_image_output_port(), counter.get_input_port())
     spec = FeatureSpec(kind="dark_blob", tolerance=80.0, min_area_px=50.0, max_area_px=20000.0)
@@ -559,17 +565,7 @@ def build_plane_scene(focal_scale: float = 1.0):
     box("held", [0.03, -0.025, 0.045], [0.03, 0.03, 0.03], np.array([0.5, 0.5, 0.5, 1.0]))
     plant.Finalize()
     info = CameraInfo(W, H, math.radians(60.0))
-    core = RenderCameraCore("vtk", info, ClippingRange(0.01, 2.0), RigidTransform())
-    X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.0, 0.0, PLANE_DEPTH])
-    sensor = builder.AddSystem(
-        RgbdSensor(
-            scene_graph.world_frame_id(),
-            X_WC,
-            ColorRenderCamera(core, False),
-            DepthRenderCamera(core, DepthRange(0.01, 2.0)),
-        )
-    )
-    builder.Connect(scene_graph.get_query_output_port(), sensor.query_object_input_port())
+    sensor, X_WC = _down_camera(builder, scene_graph, info, PLANE_DEPTH)
     # The bar (along x_W: image angle 0), not the held box's or the wall's shaded sides.
     spec = FeatureSpec(
         kind="dark_blob",

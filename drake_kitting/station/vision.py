@@ -536,7 +536,7 @@ class CameraFeatureExtractor(LeafSystem):
         self.DeclareVectorOutputPort(
             "camera_features",
             CAMERA_FEATURES_SIZE,
-            self._calc_output,
+            lambda context, output: self._calc_held(context, output, self._state_index),
             prerequisites_of_calc={
                 self.discrete_state_ticket(self._state_index),
                 self.discrete_state_ticket(self._selector_index),
@@ -546,7 +546,7 @@ class CameraFeatureExtractor(LeafSystem):
         self.DeclareVectorOutputPort(
             "camera_plane",
             CAMERA_PLANE_SIZE,
-            self._calc_plane,
+            lambda context, output: self._calc_held(context, output, self._plane_index),
             prerequisites_of_calc={
                 self.discrete_state_ticket(self._plane_index),
                 self.discrete_state_ticket(self._selector_index),
@@ -598,16 +598,11 @@ class CameraFeatureExtractor(LeafSystem):
         discrete_state.set_value(int(self._selector_index), np.array([float(k)]))
         return EventStatus.Succeeded()
 
-    def _calc_output(self, context, output):
+    def _calc_held(self, context, output, index):
+        """The stored vector ``index`` (features or plane) while the feature it was found for is
+        still the one asked for; zeros otherwise."""
         k = self._selector(context)
         if k and context.get_discrete_state(self._selector_index).value()[0] == k:
-            output.SetFromVector(context.get_discrete_state(self._state_index).value())
+            output.SetFromVector(context.get_discrete_state(index).value())
         else:
-            output.SetFromVector(np.zeros(CAMERA_FEATURES_SIZE))
-
-    def _calc_plane(self, context, output):
-        k = self._selector(context)
-        if k and context.get_discrete_state(self._selector_index).value()[0] == k:
-            output.SetFromVector(context.get_discrete_state(self._plane_index).value())
-        else:
-            output.SetFromVector(np.zeros(CAMERA_PLANE_SIZE))
+            output.SetFromVector(np.zeros(output.size()))
